@@ -1,0 +1,33 @@
+//! Model-agnostic linear analyses (spec section 4).
+//!
+//! - [`campbell`]: eigenvalues of the first-order state matrix, natural frequencies, damping
+//!   ratios, forward/backward whirl, swept over rotor speed.
+//! - [`harmonic`]: steady-state response to harmonic loads, one complex solve per frequency
+//!   (Eq. 46-47), superposed.
+//! - [`sweep`]: frequency-response sweeps `A_max / X0` of every orbit point (Figs. 7-9).
+//!
+//! Each applies to the time-invariant linear part of a model; [`linear_part`] fetches it and
+//! reports what was dropped.
+
+pub mod campbell;
+pub mod harmonic;
+pub mod sweep;
+
+use crate::{Error, Model, Result};
+
+/// The model an LTI analysis works on, and a note on what it dropped (time-varying matrix
+/// terms). Nonlinear models are refused: `analysis` names the caller in the error.
+pub fn linear_part(model: &dyn Model, analysis: &str) -> Result<(Box<dyn Model>, Option<String>)> {
+    if !model.is_linear() {
+        return Err(Error::not_applicable(
+            analysis,
+            "the model has nonlinear forces (e.g. cubic bearings); linear analyses need a linear model \
+             (use a time_response or harmonic_balance analysis)",
+        ));
+    }
+    if model.is_time_invariant() {
+        Ok((model.clone_box(), None))
+    } else {
+        Ok((model.time_invariant_part(), model.time_varying_note()))
+    }
+}

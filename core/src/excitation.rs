@@ -1,0 +1,115 @@
+//! Excitation sources: prescribed motion of the base (platform) the bearings sit on.
+//!
+//! An excitation is a plugin (`typetag`, named by `type` in `[[excitations]]`). It gives the
+//! base's six-DOF kinematics at any time ([`Excitation::base_motion`]) and, when it is harmonic,
+//! its harmonic description ([`Excitation::harmonic`]) for the linear frequency-domain analyses.
+//! A model turns base kinematics into loads and time-varying matrices (spec section 3).
+
+use crate::Result;
+use serde::{Deserialize, Serialize};
+use std::fmt::Debug;
+
+/// One of the six base degrees of freedom, in base axes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseDof {
+    TranslationX,
+    TranslationY,
+    TranslationZ,
+    RotationX,
+    RotationY,
+    RotationZ,
+}
+
+impl BaseDof {
+    /// All six, in the order translation x, y, z, rotation x, y, z.
+    pub const ALL: [BaseDof; 6] = [
+        BaseDof::TranslationX,
+        BaseDof::TranslationY,
+        BaseDof::TranslationZ,
+        BaseDof::RotationX,
+        BaseDof::RotationY,
+        BaseDof::RotationZ,
+    ];
+    /// Index 0..6 in the order of [`BaseDof::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    /// The config spelling (`translation_x`, ...).
+    pub fn name(self) -> &'static str {
+        [
+            "translation_x",
+            "translation_y",
+            "translation_z",
+            "rotation_x",
+            "rotation_y",
+            "rotation_z",
+        ][self as usize]
+    }
+}
+
+/// Kinematics of the base at one instant, in base axes (spec section 1).
+///
+/// `rotation` are the small rotation angles theta_b about Xb, Yb, Zb (rad); `angular_velocity`
+/// w = d(theta_b)/dt and `angular_acceleration` a = dw/dt. Translations are those of the base
+/// origin Ob (m, m/s, m/s^2).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BaseMotion {
+    pub displacement: [f64; 3],
+    pub velocity: [f64; 3],
+    pub acceleration: [f64; 3],
+    pub rotation: [f64; 3],
+    pub angular_velocity: [f64; 3],
+    pub angular_acceleration: [f64; 3],
+}
+
+impl BaseMotion {
+    /// True when every rotation quantity is zero (no time-varying matrices arise).
+    pub fn is_rotation_free(&self) -> bool {
+        self.rotation
+            .iter()
+            .chain(&self.angular_velocity)
+            .chain(&self.angular_acceleration)
+            .all(|v| *v == 0.0)
+    }
+}
+
+/// A harmonic base motion `u_dof(t) = amplitude sin(omega t + phase)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HarmonicMotion {
+    pub dof: BaseDof,
+    /// m for translations, rad for rotations.
+    pub amplitude: f64,
+    /// rad/s.
+    pub omega: f64,
+    /// rad.
+    pub phase: f64,
+}
+
+/// A source of base motion, registered with `typetag` under its config `type`.
+///
+/// Implementations add their contribution to a [`BaseMotion`], so any number of excitations
+/// superpose. `speed` is the rotor spin speed Omega (rad/s), for excitations whose frequency is
+/// locked to it (`frequency_ratio`).
+#[typetag::serde(tag = "type")]
+pub trait Excitation: Send + Sync + Debug {
+    /// Checks the parameters; `field` is the config path of this excitation (`excitations[0]`).
+    fn validate(&self, field: &str) -> Result<()>;
+    /// Adds the base kinematics at time `t` (s) to `out`. Allocates nothing.
+    fn base_motion(&self, t: f64, speed: f64, out: &mut BaseMotion);
+    /// The harmonic description at rotor speed `speed`, if the excitation is harmonic.
+    fn harmonic(&self, speed: f64) -> Option<HarmonicMotion>;
+    /// The same excitation at another frequency `omega` (rad/s), for frequency sweeps; `None`
+    /// if it is not harmonic.
+    fn with_frequency(&self, omega: f64) -> Option<Box<dyn Excitation>>;
+    /// One line for listings and summaries.
+    fn describe(&self) -> String;
+    /// A boxed copy.
+    fn clone_box(&self) -> Box<dyn Excitation>;
+}
+
+impl Clone for Box<dyn Excitation> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}

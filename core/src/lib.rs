@@ -1,0 +1,36 @@
+//! # whirl-core
+//!
+//! The framework's centre: the [`Model`] trait for second-order systems
+//!
+//! ```text
+//! M q'' + (C + G) q' + K q + f_nl(q, q', t) = F(t)
+//! ```
+//!
+//! the plugin traits a TOML config names by `type` ([`ModelConfig`], [`BearingLaw`],
+//! [`Excitation`]), plain results types, and the analyses that apply to any model:
+//! eigenvalues and Campbell diagrams ([`analysis::campbell`]), steady-state harmonic response
+//! ([`analysis::harmonic`]) and frequency-response sweeps ([`analysis::sweep`]).
+//!
+//! Dependencies: `faer` (dense linear algebra), `serde` + `typetag` (plugin registration),
+//! `thiserror`, `rayon`. This crate knows no concrete model, solver or file format: models live
+//! in `whirl-models`, integrators in `whirl-solvers`, the CLI and output files in `whirl`.
+//!
+//! Units are SI throughout (m, kg, s, N, rad, rad/s); rpm and Hz appear only at the config and
+//! output edges, through [`units`].
+
+pub mod analysis;
+pub mod bearing;
+pub mod error;
+pub mod excitation;
+pub mod model;
+pub mod range;
+pub mod units;
+
+pub use bearing::{BearingCoefficients, BearingLaw};
+pub use error::{Error, Result};
+pub use excitation::{BaseDof, BaseMotion, Excitation, HarmonicMotion};
+pub use model::{HarmonicLoad, Model, ModelConfig, OrbitPoint, WhirlPair};
+pub use range::{Range, Values};
+
+/// Re-exported so plugins and callers use the same `faer` as the traits.
+pub use faer;

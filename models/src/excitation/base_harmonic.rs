@@ -1,0 +1,203 @@
+//! Harmonic motion of the base on one of its six DOFs:
+//! `u(t) = amplitude sin(omega_b t + phase)` (the paper's Eq. 42 for translation, Eq. 48 for
+//! rotation), with `omega_b` given as a ratio of the rotor speed, in Hz or in rpm.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use whirl_core::{BaseDof, BaseMotion, Error, Excitation, HarmonicMotion, Result};
+
+/// Harmonic base motion.
+///
+/// Config:
+/// ```toml
+/// [[excitations]]
+/// type = "base_harmonic"
+/// motion = "translation_x"   # translation_x|y|z, rotation_x|y|z
+/// amplitude = 2.0e-4         # m, or rad for rotations
+/// frequency_ratio = 0.5      # or frequency_hz = ..., or frequency_rpm = ...
+/// phase = 0.0                # rad, optional
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseHarmonic {
+    pub motion: BaseDof,
+    /// m (translations) or rad (rotations).
+    pub amplitude: f64,
+    /// omega_b / Omega.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_ratio: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_rpm: Option<f64>,
+    /// rad.
+    #[serde(default)]
+    pub phase: f64,
+}
+
+impl BaseHarmonic {
+    /// Base circular frequency omega_b (rad/s) at rotor speed `speed` (rad/s).
+    pub fn omega(&self, speed: f64) -> f64 {
+        match (self.frequency_ratio, self.frequency_hz, self.frequency_rpm) {
+            (Some(r), _, _) => r * speed,
+            (_, Some(hz), _) => 2.0 * PI * hz,
+            (_, _, Some(rpm)) => whirl_core::units::rpm_to_rad_s(rpm),
+            _ => 0.0,
+        }
+    }
+}
+
+#[typetag::serde(name = "base_harmonic")]
+impl Excitation for BaseHarmonic {
+    fn validate(&self, field: &str) -> Result<()> {
+        if !self.amplitude.is_finite() {
+            return Err(Error::invalid(
+                format!("{field}.amplitude"),
+                format!("must be finite, got {}", self.amplitude),
+            ));
+        }
+        if !self.phase.is_finite() {
+            return Err(Error::invalid(
+                format!("{field}.phase"),
+                format!("must be finite, got {}", self.phase),
+            ));
+        }
+        let given: Vec<(&str, f64)> = [
+            ("frequency_ratio", self.frequency_ratio),
+            ("frequency_hz", self.frequency_hz),
+            ("frequency_rpm", self.frequency_rpm),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|v| (n, v)))
+        .collect();
+        match given.as_slice() {
+            [(name, v)] => whirl_core::error::require_positive(&format!("{field}.{name}"), *v),
+            [] => Err(Error::invalid(
+                field,
+                "give the frequency as one of frequency_ratio, frequency_hz, frequency_rpm",
+            )),
+            _ => Err(Error::invalid(
+                field,
+                format!(
+                    "give only one of frequency_ratio, frequency_hz, frequency_rpm (got {})",
+                    given.iter().map(|g| g.0).collect::<Vec<_>>().join(", ")
+                ),
+            )),
+        }
+    }
+
+    fn base_motion(&self, t: f64, speed: f64, out: &mut BaseMotion) {
+        let w = self.omega(speed);
+        let (s, c) = (w * t + self.phase).sin_cos();
+        let (u, v, a) = (
+            self.amplitude * s,
+            self.amplitude * w * c,
+            -self.amplitude * w * w * s,
+        );
+        let i = self.motion.index();
+        if i < 3 {
+            out.displacement[i] += u;
+            out.velocity[i] += v;
+            out.acceleration[i] += a;
+        } else {
+            out.rotation[i - 3] += u;
+            out.angular_velocity[i - 3] += v;
+            out.angular_acceleration[i - 3] += a;
+        }
+    }
+
+    fn harmonic(&self, speed: f64) -> Option<HarmonicMotion> {
+        Some(HarmonicMotion {
+            dof: self.motion,
+            amplitude: self.amplitude,
+            omega: self.omega(speed),
+            phase: self.phase,
+        })
+    }
+
+    fn with_frequency(&self, omega: f64) -> Option<Box<dyn Excitation>> {
+        Some(Box::new(BaseHarmonic {
+            frequency_ratio: None,
+            frequency_hz: Some(omega / (2.0 * PI)),
+            frequency_rpm: None,
+            ..self.clone()
+        }))
+    }
+
+    fn describe(&self) -> String {
+        let f = match (self.frequency_ratio, self.frequency_hz, self.frequency_rpm) {
+            (Some(r), _, _) => format!("{r} x rotor speed"),
+            (_, Some(hz), _) => format!("{hz} Hz"),
+            (_, _, Some(rpm)) => format!("{rpm} rpm"),
+            _ => "no frequency".into(),
+        };
+        format!(
+            "base_harmonic {} amplitude {} at {f}, phase {} rad",
+            self.motion.name(),
+            self.amplitude,
+            self.phase
+        )
+    }
+
+    fn clone_box(&self) -> Box<dyn Excitation> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn x(ratio: Option<f64>, hz: Option<f64>) -> BaseHarmonic {
+        BaseHarmonic {
+            motion: BaseDof::RotationY,
+            amplitude: 1e-4,
+            frequency_ratio: ratio,
+            frequency_hz: hz,
+            frequency_rpm: None,
+            phase: 0.3,
+        }
+    }
+
+    #[test]
+    fn kinematics_are_consistent_derivatives() {
+        let e = x(Some(0.5), None);
+        let (speed, t, h) = (100.0, 0.37, 1e-6);
+        let at = |t| {
+            let mut m = BaseMotion::default();
+            e.base_motion(t, speed, &mut m);
+            m
+        };
+        let (m, p, q) = (at(t), at(t + h), at(t - h));
+        let v_fd = (p.rotation[1] - q.rotation[1]) / (2.0 * h);
+        let a_fd = (p.angular_velocity[1] - q.angular_velocity[1]) / (2.0 * h);
+        assert!(
+            (v_fd - m.angular_velocity[1]).abs() < 1e-8 * m.angular_velocity[1].abs().max(1e-3)
+        );
+        assert!(
+            (a_fd - m.angular_acceleration[1]).abs()
+                < 1e-6 * m.angular_acceleration[1].abs().max(1e-1)
+        );
+        assert_eq!(m.displacement, [0.0; 3]);
+    }
+
+    #[test]
+    fn exactly_one_frequency() {
+        assert!(x(Some(0.5), None).validate("excitations[0]").is_ok());
+        let e = x(Some(0.5), Some(3.0))
+            .validate("excitations[0]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("only one"), "{e}");
+        let e = x(None, None)
+            .validate("excitations[2]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("excitations[2]:"), "{e}");
+        let e = x(Some(-1.0), None)
+            .validate("excitations[0]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("excitations[0].frequency_ratio"), "{e}");
+    }
+}

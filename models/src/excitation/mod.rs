@@ -1,0 +1,5 @@
+//! Excitation plugins (spec section 3): prescribed base motion. One kind per file.
+
+pub mod base_harmonic;
+
+pub use base_harmonic::BaseHarmonic;

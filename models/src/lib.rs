@@ -1,0 +1,18 @@
+//! # whirl-models
+//!
+//! Model plugins for whirl, each registered with `typetag` so a config names it by `type`:
+//!
+//! - [`rigid_rotor`]: the rigid rotor on a moving base (El-Saeidy & Sticher 2010; spec sections
+//!   1-3), `type = "rigid_rotor"`;
+//! - [`bearing`]: bearing laws, `law = { type = "linear" | "cubic", ... }`;
+//! - [`excitation`]: base excitations, `[[excitations]] type = "base_harmonic"`.
+//!
+//! Depends on `whirl-core` (the traits) and nothing else of whirl.
+
+pub mod bearing;
+pub mod excitation;
+pub mod rigid_rotor;
+
+pub use bearing::{Coefficients, Cubic, Linear};
+pub use excitation::BaseHarmonic;
+pub use rigid_rotor::{BearingConfig, RigidRotor, RigidRotorConfig};

@@ -1,0 +1,1057 @@
+//! The rigid rotor on a moving base (El-Saeidy & Sticher 2010; `shared/spec/rigid-rotor-on-moving-base.md`,
+//! sections 1-3, cited below as "spec").
+//!
+//! Degrees of freedom, relative to the base frame (spec 1): `q = [x, y, z, theta_x, theta_y]`.
+//!
+//! ```text
+//! M q'' + (C + G + D_b(t)) q' + (K + K_b(t)) q + f_nl(q, q') = F_u(t) + F_b(t) (+ gravity)
+//! ```
+//!
+//! - `M = diag(m, m, m, Idd, Idd)`.
+//! - Bearings at signed axial positions `s_i` (negative behind the disk), deflection
+//!   `delta_i = B_i q` with `B_i = [[1,0,0,0,s],[0,1,0,-s,0],[0,0,1,0,0]]` (spec 2);
+//!   `K = sum B^T k_i B`, `C = sum B^T c_i B`, `f_nl = sum B^T f_nl,i(B q, B q')`.
+//! - Gyroscopic (spec 3): `G[theta_x][theta_y] = +Omega Ipd`, `G[theta_y][theta_x] = -Omega Ipd`;
+//!   with this sign forward whirl stiffens with speed (Table 3).
+//! - Unbalance (paper Eq. 32-33, spec 3), spin angle `phi = Omega t`:
+//!   `F_u = m Omega^2 [ea cos phi - eb sin phi, ea sin phi + eb cos phi, 0, 0, 0]`.
+//! - Base motion (spec 3), base kinematics `a_b` (origin acceleration), `w` (angular velocity),
+//!   `a` (angular acceleration), all in base axes; `r0` = `center_of_mass`:
+//!   - translational load `F_b,t = -m (a_b + a x r0 + w x (w x r0))` on rows x, y, z;
+//!   - Coriolis damping `D_b = 2 m [w]x` on the translational block;
+//!   - base stiffness `K_b = m ([a]x + [w]x [w]x)` on the translational block;
+//!   - rotational load `F_b,r = -Idd (a_x, a_y) - Omega Ipd (w_y, -w_x)` on rows theta_x, theta_y.
+//!     This is the spec's sign of the gyroscopic term (the printed paper's F1 has the opposite
+//!     sign; a full rigid-body simulation agrees with the spec).
+//!
+//! Dropped, as the spec allows: terms of second order in the base motion times q in the tilt
+//! rows (e.g. base yaw rate `w_z` coupling the tilts and the spin), and the change of the spin
+//! speed by `w_z`. Base yaw enters only through the translational terms above.
+
+use crate::bearing::Coefficients;
+use faer::MatMut;
+use serde::{Deserialize, Serialize};
+use whirl_core::error::{require_finite, require_non_negative, require_positive};
+use whirl_core::{
+    units, BaseMotion, BearingLaw, Error, Excitation, HarmonicLoad, Model, ModelConfig, OrbitPoint,
+    Result, WhirlPair,
+};
+
+/// Number of DOFs of the rigid rotor.
+pub const NDOF: usize = 5;
+type Mat5 = [[f64; NDOF]; NDOF];
+
+/// One bearing: a name (used in outputs), its signed axial position relative to the disk
+/// (m; the paper's left bearing at `-Ll`, right at `+Lr`) and its law.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingConfig {
+    pub name: String,
+    /// m, along the shaft axis, from the disk centre.
+    pub position: f64,
+    pub law: Box<dyn BearingLaw>,
+}
+
+/// The `[model]` table of `type = "rigid_rotor"` (paper Table 1 for the values).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidRotorConfig {
+    /// Disk mass m (kg).
+    pub mass: f64,
+    /// Diametral moment of inertia Idd (kg m^2).
+    pub diametral_inertia: f64,
+    /// Polar moment of inertia Ipd (kg m^2).
+    pub polar_inertia: f64,
+    /// Eccentricity (ea, eb) of the centre of mass in body axes (m): the unbalance.
+    #[serde(default)]
+    pub eccentricity: [f64; 2],
+    /// r0: position of the disk centre relative to the base origin, undeflected (m, base axes).
+    /// The paper's base origin is at the left bearing: `[0, 0, Ll]`.
+    #[serde(default)]
+    pub center_of_mass: [f64; 3],
+    /// Spin speed Omega (rpm).
+    #[serde(default)]
+    pub speed_rpm: f64,
+    /// The paper's damping rule (spec 2): every bearing gets `c = 2 zeta sqrt(m sum(k_axial))`
+    /// in all three directions. An alternative to per-bearing `c`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<f64>,
+    /// Gravity vector in base axes (m/s^2), e.g. `[0, -9.81, 0]`; off when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<[f64; 3]>,
+    /// The bearings, any number at any axial positions.
+    pub bearings: Vec<BearingConfig>,
+}
+
+/// A built rigid rotor at one spin speed (see the module doc for the equations).
+#[derive(Debug, Clone)]
+pub struct RigidRotor {
+    mass: f64,
+    diametral_inertia: f64,
+    polar_inertia: f64,
+    eccentricity: [f64; 2],
+    center_of_mass: [f64; 3],
+    gravity: [f64; 3],
+    speed: f64,
+    bearings: Vec<Bearing>,
+    excitations: Vec<Box<dyn Excitation>>,
+    /// False in [`Model::time_invariant_part`]: the base-rotation matrices D_b, K_b are dropped.
+    time_varying_terms: bool,
+    has_rotation: bool,
+    nonlinear: bool,
+    dof_names: Vec<String>,
+    /// Assembled bearing stiffness and damping at this speed.
+    k: Mat5,
+    c: Mat5,
+}
+
+#[derive(Debug, Clone)]
+struct Bearing {
+    name: String,
+    position: f64,
+    law: Box<dyn BearingLaw>,
+}
+
+impl Bearing {
+    /// `delta = B q` (spec 2).
+    #[inline]
+    fn deflection(&self, q: &[f64]) -> [f64; 3] {
+        let s = self.position;
+        [q[0] + s * q[4], q[1] - s * q[3], q[2]]
+    }
+
+    /// Adds `B^T f` to `out` (the generalized force of a bearing force f, by virtual work).
+    #[inline]
+    fn add_transpose(&self, f: &[f64; 3], out: &mut [f64]) {
+        let s = self.position;
+        out[0] += f[0];
+        out[1] += f[1];
+        out[2] += f[2];
+        out[3] -= s * f[1];
+        out[4] += s * f[0];
+    }
+
+    /// The 3x5 matrix B.
+    fn b(&self) -> [[f64; NDOF]; 3] {
+        let s = self.position;
+        [
+            [1.0, 0.0, 0.0, 0.0, s],
+            [0.0, 1.0, 0.0, -s, 0.0],
+            [0.0, 0.0, 1.0, 0.0, 0.0],
+        ]
+    }
+
+    /// Adds `B^T a B` to `out`.
+    fn add_congruence(&self, a: &[[f64; 3]; 3], out: &mut Mat5) {
+        let b = self.b();
+        for i in 0..NDOF {
+            for j in 0..NDOF {
+                let mut sum = 0.0;
+                for r in 0..3 {
+                    for s in 0..3 {
+                        sum += b[r][i] * a[r][s] * b[s][j];
+                    }
+                }
+                out[i][j] += sum;
+            }
+        }
+    }
+}
+
+/// `[v]x`, the cross-product matrix: `[v]x u = v x u`.
+fn cross_matrix(v: &[f64; 3]) -> [[f64; 3]; 3] {
+    [[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]]
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn write(m: &Mat5, mut out: MatMut<'_, f64>) {
+    for i in 0..NDOF {
+        for j in 0..NDOF {
+            out[(i, j)] = m[i][j];
+        }
+    }
+}
+
+impl RigidRotorConfig {
+    /// Validates every field; errors name `model.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("model.mass", self.mass)?;
+        require_positive("model.diametral_inertia", self.diametral_inertia)?;
+        require_positive("model.polar_inertia", self.polar_inertia)?;
+        require_finite("model.eccentricity", &self.eccentricity)?;
+        require_finite("model.center_of_mass", &self.center_of_mass)?;
+        require_finite("model.speed_rpm", &[self.speed_rpm])?;
+        if let Some(g) = &self.gravity {
+            require_finite("model.gravity", g)?;
+        }
+        if let Some(z) = self.damping_ratio {
+            require_non_negative("model.damping_ratio", z)?;
+        }
+        if self.bearings.is_empty() {
+            return Err(Error::invalid(
+                "model.bearings",
+                "at least one bearing is needed",
+            ));
+        }
+        for (i, b) in self.bearings.iter().enumerate() {
+            let field = format!("model.bearings[{i}]");
+            if b.name.trim().is_empty() {
+                return Err(Error::invalid(format!("{field}.name"), "must not be empty"));
+            }
+            if let Some(j) = self.bearings[..i].iter().position(|o| o.name == b.name) {
+                return Err(Error::invalid(
+                    format!("{field}.name"),
+                    format!("\"{}\" is already the name of model.bearings[{j}]", b.name),
+                ));
+            }
+            if b.name == "disk" {
+                return Err(Error::invalid(
+                    format!("{field}.name"),
+                    "\"disk\" is reserved for the disk centre",
+                ));
+            }
+            require_finite(&format!("{field}.position"), &[b.position])?;
+            b.law.validate(&format!("{field}.law"))?;
+            if self.damping_ratio.is_some()
+                && b.law
+                    .coefficients(0.0)
+                    .c
+                    .iter()
+                    .flatten()
+                    .any(|v| *v != 0.0)
+            {
+                return Err(Error::invalid(
+                    format!("{field}.law.c"),
+                    "give either model.damping_ratio (the paper's rule) or per-bearing c, not both",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[typetag::serde(name = "rigid_rotor")]
+impl ModelConfig for RigidRotorConfig {
+    fn build(&self, excitations: &[Box<dyn Excitation>]) -> Result<Box<dyn Model>> {
+        Ok(Box::new(RigidRotor::new(self, excitations)?))
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "rigid rotor, m = {} kg, Idd = {} kg m^2, Ipd = {} kg m^2, {} bearings, {} rpm",
+            self.mass,
+            self.diametral_inertia,
+            self.polar_inertia,
+            self.bearings.len(),
+            self.speed_rpm
+        )
+    }
+}
+
+impl RigidRotor {
+    /// Validates `config` and `excitations` and builds the model.
+    pub fn new(config: &RigidRotorConfig, excitations: &[Box<dyn Excitation>]) -> Result<Self> {
+        config.validate()?;
+        for (i, e) in excitations.iter().enumerate() {
+            e.validate(&format!("excitations[{i}]"))?;
+        }
+        let mut bearings: Vec<Bearing> = config
+            .bearings
+            .iter()
+            .map(|b| Bearing {
+                name: b.name.clone(),
+                position: b.position,
+                law: b.law.clone(),
+            })
+            .collect();
+        if let Some(zeta) = config.damping_ratio {
+            // Spec 2: Cr = Cl = aCr = aCl = 2 zeta sqrt(m (aKr + aKl)), summed over all bearings.
+            let axial: f64 = bearings
+                .iter()
+                .map(|b| b.law.coefficients(0.0).k[2][2])
+                .sum();
+            let c = 2.0 * zeta * (config.mass * axial).sqrt();
+            let cm = Coefficients::Diagonal([c; 3]).matrix();
+            for (i, b) in bearings.iter_mut().enumerate() {
+                b.law = b.law.with_damping(cm).ok_or_else(|| {
+                    Error::invalid(
+                        format!("model.bearings[{i}].law"),
+                        "this law cannot take model.damping_ratio",
+                    )
+                })?;
+            }
+        }
+        let mut rotor = RigidRotor {
+            mass: config.mass,
+            diametral_inertia: config.diametral_inertia,
+            polar_inertia: config.polar_inertia,
+            eccentricity: config.eccentricity,
+            center_of_mass: config.center_of_mass,
+            gravity: config.gravity.unwrap_or([0.0; 3]),
+            speed: units::rpm_to_rad_s(config.speed_rpm),
+            nonlinear: bearings.iter().any(|b| b.law.is_nonlinear()),
+            bearings,
+            excitations: excitations.to_vec(),
+            time_varying_terms: true,
+            has_rotation: false,
+            dof_names: ["x", "y", "z", "theta_x", "theta_y"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            k: [[0.0; NDOF]; NDOF],
+            c: [[0.0; NDOF]; NDOF],
+        };
+        rotor.has_rotation = rotor
+            .excitations
+            .iter()
+            .any(|e| match e.harmonic(rotor.speed) {
+                Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
+                None => true,
+            });
+        rotor.assemble();
+        rotor.check_restrained()?;
+        Ok(rotor)
+    }
+
+    /// K and C from the bearings at the current speed (spec 2).
+    fn assemble(&mut self) {
+        let (mut k, mut c) = ([[0.0; NDOF]; NDOF], [[0.0; NDOF]; NDOF]);
+        for b in &self.bearings {
+            let co = b.law.coefficients(self.speed);
+            b.add_congruence(&co.k, &mut k);
+            b.add_congruence(&co.c, &mut c);
+        }
+        self.k = k;
+        self.c = c;
+    }
+
+    /// The bearings must restrain all five DOFs: the symmetric part of K must be positive
+    /// definite (Cholesky). Otherwise the rotor is free in some direction.
+    fn check_restrained(&self) -> Result<()> {
+        let mut a = [[0.0; NDOF]; NDOF];
+        for i in 0..NDOF {
+            for j in 0..NDOF {
+                a[i][j] = 0.5 * (self.k[i][j] + self.k[j][i]);
+            }
+        }
+        let scale = (0..NDOF)
+            .map(|i| a[i][i].abs())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        // In-place Cholesky; a pivot that is not clearly positive names the free DOF.
+        for j in 0..NDOF {
+            let mut d = a[j][j];
+            for p in 0..j {
+                d -= a[j][p] * a[j][p];
+            }
+            if d.is_nan() || d <= 1e-12 * scale {
+                let zero: Vec<&str> = self
+                    .bearings
+                    .iter()
+                    .filter(|b| {
+                        b.law
+                            .coefficients(self.speed)
+                            .k
+                            .iter()
+                            .flatten()
+                            .all(|v| *v == 0.0)
+                    })
+                    .map(|b| b.name.as_str())
+                    .collect();
+                let hint = if zero.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (bearings with all-zero stiffness: {})", zero.join(", "))
+                };
+                return Err(Error::invalid(
+                    "model.bearings",
+                    format!(
+                        "the bearings leave the rotor free: its {} motion is not restrained by any stiffness{hint}",
+                        self.dof_names[j]
+                    ),
+                ));
+            }
+            let d = d.sqrt();
+            a[j][j] = d;
+            for i in j + 1..NDOF {
+                let mut s = a[i][j];
+                for p in 0..j {
+                    s -= a[i][p] * a[j][p];
+                }
+                a[i][j] = s / d;
+            }
+        }
+        Ok(())
+    }
+
+    /// The base kinematics at time `t`, summed over the excitations.
+    #[inline]
+    fn base(&self, t: f64) -> BaseMotion {
+        let mut m = BaseMotion::default();
+        for e in &self.excitations {
+            e.base_motion(t, self.speed, &mut m);
+        }
+        m
+    }
+
+    /// Disk mass m (kg).
+    pub fn mass_kg(&self) -> f64 {
+        self.mass
+    }
+
+    /// The bearing names, in config order.
+    pub fn bearing_names(&self) -> Vec<&str> {
+        self.bearings.iter().map(|b| b.name.as_str()).collect()
+    }
+
+    /// The assembled bearing stiffness K (spec 2).
+    pub fn bearing_stiffness(&self) -> [[f64; NDOF]; NDOF] {
+        self.k
+    }
+
+    /// The assembled bearing damping C (spec 2).
+    pub fn bearing_damping(&self) -> [[f64; NDOF]; NDOF] {
+        self.c
+    }
+
+    /// Loads of a harmonic base motion on one DOF (spec 3), as harmonic loads at 1x (first order
+    /// in the amplitude) and, for rotations, the centripetal term `-m w x (w x r0)` at 0x and 2x.
+    fn harmonic_base_loads(
+        &self,
+        h: &whirl_core::HarmonicMotion,
+        source: &str,
+    ) -> Vec<HarmonicLoad> {
+        let (m, idd, ipd, w) = (
+            self.mass,
+            self.diametral_inertia,
+            self.polar_inertia,
+            h.omega,
+        );
+        // u = A sin(w t + p) = uc cos(w t) + us sin(w t).
+        let (uc, us) = (h.amplitude * h.phase.sin(), h.amplitude * h.phase.cos());
+        let mut fc = vec![0.0; NDOF];
+        let mut fs = vec![0.0; NDOF];
+        let i = h.dof.index();
+        let mut out = Vec::new();
+        if i < 3 {
+            // F = -m a_b = m w^2 u  (paper Eq. 42-43 for x).
+            fc[i] = m * w * w * uc;
+            fs[i] = m * w * w * us;
+        } else {
+            let d = i - 3;
+            // Angular velocity w_d = u' = w (-uc sin + us cos); acceleration a_d = -w^2 u.
+            // Cos/sin amplitudes of the vector quantities along axis d:
+            let (vel_c, vel_s) = (w * us, -w * uc);
+            let (acc_c, acc_s) = (-w * w * uc, -w * w * us);
+            let mut e = [0.0; 3];
+            e[d] = 1.0;
+            let axr0 = cross(&e, &self.center_of_mass);
+            for r in 0..3 {
+                // -m a x r0
+                fc[r] -= m * acc_c * axr0[r];
+                fs[r] -= m * acc_s * axr0[r];
+            }
+            // Rotational rows: -Idd (a_x, a_y) - Omega Ipd (w_y, -w_x).
+            let (gx, gy) = match d {
+                0 => (0.0, 1.0),  // w_x enters row theta_y with +Omega Ipd
+                1 => (-1.0, 0.0), // w_y enters row theta_x with -Omega Ipd
+                _ => (0.0, 0.0),
+            };
+            if d < 2 {
+                fc[3 + d] -= idd * acc_c;
+                fs[3 + d] -= idd * acc_s;
+            }
+            fc[3] += gx * self.speed * ipd * vel_c;
+            fs[3] += gx * self.speed * ipd * vel_s;
+            fc[4] += gy * self.speed * ipd * vel_c;
+            fs[4] += gy * self.speed * ipd * vel_s;
+            // Centripetal: -m w x (w x r0) with w = W cos(w t + p) e, W = A w:
+            // = -m W^2 / 2 (1 + cos(2 w t + 2 p)) (e (e . r0) - r0).
+            let big_w = h.amplitude * w;
+            let mut v = [0.0; 3];
+            for r in 0..3 {
+                v[r] = e[r] * self.center_of_mass[d] - self.center_of_mass[r];
+            }
+            if big_w != 0.0 && v.iter().any(|x| *x != 0.0) {
+                let a = -m * big_w * big_w / 2.0;
+                let mut f0 = vec![0.0; NDOF];
+                let mut f2c = vec![0.0; NDOF];
+                let mut f2s = vec![0.0; NDOF];
+                let (s2, c2) = (2.0 * h.phase).sin_cos();
+                for r in 0..3 {
+                    f0[r] = a * v[r];
+                    f2c[r] = a * v[r] * c2;
+                    f2s[r] = -a * v[r] * s2;
+                }
+                out.push(HarmonicLoad {
+                    source: source.into(),
+                    harmonic: 0,
+                    omega: 0.0,
+                    fc: f0,
+                    fs: vec![0.0; NDOF],
+                });
+                out.push(HarmonicLoad {
+                    source: source.into(),
+                    harmonic: 2,
+                    omega: 2.0 * w,
+                    fc: f2c,
+                    fs: f2s,
+                });
+            }
+        }
+        out.insert(
+            0,
+            HarmonicLoad {
+                source: source.into(),
+                harmonic: 1,
+                omega: w,
+                fc,
+                fs,
+            },
+        );
+        out
+    }
+}
+
+impl Model for RigidRotor {
+    fn dof_names(&self) -> &[String] {
+        &self.dof_names
+    }
+
+    fn ndof(&self) -> usize {
+        NDOF
+    }
+
+    fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    fn at_speed(&self, speed: f64) -> Box<dyn Model> {
+        let mut r = self.clone();
+        r.speed = speed;
+        r.assemble();
+        Box::new(r)
+    }
+
+    /// `M = diag(m, m, m, Idd, Idd)` (spec 3).
+    fn mass(&self, _t: f64, mut out: MatMut<'_, f64>) {
+        out.fill(0.0);
+        for i in 0..3 {
+            out[(i, i)] = self.mass;
+        }
+        out[(3, 3)] = self.diametral_inertia;
+        out[(4, 4)] = self.diametral_inertia;
+    }
+
+    /// `C + D_b(t)`, `D_b = 2 m [w]x` on the translational block (spec 3).
+    fn damping(&self, t: f64, out: MatMut<'_, f64>) {
+        let mut c = self.c;
+        if self.time_varying_terms && self.has_rotation {
+            let w = cross_matrix(&self.base(t).angular_velocity);
+            for i in 0..3 {
+                for j in 0..3 {
+                    c[i][j] += 2.0 * self.mass * w[i][j];
+                }
+            }
+        }
+        write(&c, out);
+    }
+
+    /// `G[theta_x][theta_y] = +Omega Ipd`, `G[theta_y][theta_x] = -Omega Ipd` (spec 3).
+    fn gyroscopic(&self, _t: f64, mut out: MatMut<'_, f64>) {
+        out.fill(0.0);
+        out[(3, 4)] = self.speed * self.polar_inertia;
+        out[(4, 3)] = -self.speed * self.polar_inertia;
+    }
+
+    /// `K + K_b(t)`, `K_b = m ([a]x + [w]x [w]x)` on the translational block (spec 3).
+    fn stiffness(&self, t: f64, out: MatMut<'_, f64>) {
+        let mut k = self.k;
+        if self.time_varying_terms && self.has_rotation {
+            let b = self.base(t);
+            let a = cross_matrix(&b.angular_acceleration);
+            let w = cross_matrix(&b.angular_velocity);
+            for i in 0..3 {
+                for j in 0..3 {
+                    let ww: f64 = (0..3).map(|p| w[i][p] * w[p][j]).sum();
+                    k[i][j] += self.mass * (a[i][j] + ww);
+                }
+            }
+        }
+        write(&k, out);
+    }
+
+    /// `F_u(t) + F_b,t(t) + F_b,r(t)` and gravity (spec 3).
+    fn forcing(&self, t: f64, out: &mut [f64]) {
+        let (m, om) = (self.mass, self.speed);
+        let (s, c) = (om * t).sin_cos();
+        let [ea, eb] = self.eccentricity;
+        // Unbalance, paper Eq. 32-33.
+        out[0] = m * om * om * (ea * c - eb * s) + m * self.gravity[0];
+        out[1] = m * om * om * (ea * s + eb * c) + m * self.gravity[1];
+        out[2] = m * self.gravity[2];
+        out[3] = 0.0;
+        out[4] = 0.0;
+        if self.excitations.is_empty() {
+            return;
+        }
+        let b = self.base(t);
+        let r0 = &self.center_of_mass;
+        let axr = cross(&b.angular_acceleration, r0);
+        let wxr = cross(&b.angular_velocity, r0);
+        let wwxr = cross(&b.angular_velocity, &wxr);
+        for i in 0..3 {
+            out[i] -= m * (b.acceleration[i] + axr[i] + wwxr[i]);
+        }
+        let (idd, ipd) = (self.diametral_inertia, self.polar_inertia);
+        let (a, w) = (&b.angular_acceleration, &b.angular_velocity);
+        out[3] -= idd * a[0] + om * ipd * w[1];
+        out[4] -= idd * a[1] - om * ipd * w[0];
+    }
+
+    fn is_time_invariant(&self) -> bool {
+        !(self.time_varying_terms && self.has_rotation)
+    }
+
+    fn time_invariant_part(&self) -> Box<dyn Model> {
+        let mut r = self.clone();
+        r.time_varying_terms = false;
+        Box::new(r)
+    }
+
+    fn time_varying_note(&self) -> Option<String> {
+        (!self.is_time_invariant()).then(|| {
+            "base rotation: the periodic matrices D_b(t) = 2m[w]x and K_b(t) = m([a]x + [w]x[w]x) are \
+             dropped (their effect is second order in the base amplitude); loads are kept"
+                .to_string()
+        })
+    }
+
+    fn is_linear(&self) -> bool {
+        !self.nonlinear
+    }
+
+    /// `f_nl = sum_i B_i^T f_nl,i(B_i q, B_i q')` (spec 2).
+    fn nonlinear_force(&self, _t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        out[..NDOF].fill(0.0);
+        for b in &self.bearings {
+            if !b.law.is_nonlinear() {
+                continue;
+            }
+            let mut f = [0.0; 3];
+            b.law
+                .nonlinear_force(&b.deflection(q), &b.deflection(qd), &mut f);
+            b.add_transpose(&f, out);
+        }
+    }
+
+    /// `sum_i B_i^T (d f_nl,i / d delta) B_i`, and likewise for the velocity (spec 2).
+    fn nonlinear_jacobian(
+        &self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        d_q: MatMut<'_, f64>,
+        d_qd: MatMut<'_, f64>,
+    ) {
+        let (mut jq, mut jqd) = ([[0.0; NDOF]; NDOF], [[0.0; NDOF]; NDOF]);
+        for b in &self.bearings {
+            if !b.law.is_nonlinear() {
+                continue;
+            }
+            let (mut a, mut ad) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
+            b.law
+                .nonlinear_jacobian(&b.deflection(q), &b.deflection(qd), &mut a, &mut ad);
+            b.add_congruence(&a, &mut jq);
+            b.add_congruence(&ad, &mut jqd);
+        }
+        write(&jq, d_q);
+        write(&jqd, d_qd);
+    }
+
+    fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>> {
+        let (m, om) = (self.mass, self.speed);
+        let [ea, eb] = self.eccentricity;
+        let mut loads = Vec::new();
+        if om != 0.0 && (ea != 0.0 || eb != 0.0) {
+            loads.push(HarmonicLoad {
+                source: "unbalance".into(),
+                harmonic: 1,
+                omega: om.abs(),
+                fc: vec![m * om * om * ea, m * om * om * eb, 0.0, 0.0, 0.0],
+                fs: vec![
+                    -m * om * om * eb * om.signum(),
+                    m * om * om * ea * om.signum(),
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+            });
+        }
+        if self.gravity.iter().any(|g| *g != 0.0) {
+            let g = self.gravity;
+            loads.push(HarmonicLoad {
+                source: "gravity".into(),
+                harmonic: 0,
+                omega: 0.0,
+                fc: vec![m * g[0], m * g[1], m * g[2], 0.0, 0.0],
+                fs: vec![0.0; NDOF],
+            });
+        }
+        for (i, e) in self.excitations.iter().enumerate() {
+            loads.extend(self.excitation_loads(e.as_ref(), &format!("excitations[{i}]"))?);
+        }
+        Ok(loads)
+    }
+
+    fn excitation_loads(
+        &self,
+        excitation: &dyn Excitation,
+        source: &str,
+    ) -> Result<Vec<HarmonicLoad>> {
+        let h = excitation.harmonic(self.speed).ok_or_else(|| {
+            Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
+        })?;
+        Ok(self.harmonic_base_loads(&h, source))
+    }
+
+    fn excitations(&self) -> &[Box<dyn Excitation>] {
+        &self.excitations
+    }
+
+    /// The disk centre, then each bearing: `x = x + s theta_y`, `y = y - s theta_x` (spec 4).
+    fn orbit_points(&self) -> Vec<OrbitPoint> {
+        let mut pts = vec![OrbitPoint {
+            name: "disk".into(),
+            x_row: vec![1.0, 0.0, 0.0, 0.0, 0.0],
+            y_row: vec![0.0, 1.0, 0.0, 0.0, 0.0],
+        }];
+        for b in &self.bearings {
+            let br = b.b();
+            pts.push(OrbitPoint {
+                name: b.name.clone(),
+                x_row: br[0].to_vec(),
+                y_row: br[1].to_vec(),
+            });
+        }
+        pts
+    }
+
+    fn whirl_pairs(&self) -> Vec<WhirlPair> {
+        vec![
+            WhirlPair {
+                u: 0,
+                v: 1,
+                v_sign: 1.0,
+            },
+            WhirlPair {
+                u: 4,
+                v: 3,
+                v_sign: -1.0,
+            },
+        ]
+    }
+
+    fn clone_box(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    const PAPER: &str = r#"
+        mass = 5670.0
+        diametral_inertia = 3550.0
+        polar_inertia = 7100.0
+        eccentricity = [1.0e-4, 1.0e-4]
+        center_of_mass = [0.0, 0.0, 0.33]
+        speed_rpm = 1000.0
+        damping_ratio = 0.001
+        [[bearings]]
+        name = "left"
+        position = -0.33
+        law = { type = "linear", k = [1.0e8, 1.0e8, 1.0e8] }
+        [[bearings]]
+        name = "right"
+        position = 0.67
+        law = { type = "linear", k = [1.0e8, 1.0e8, 1.0e8] }
+    "#;
+
+    fn paper(exc: &[Box<dyn Excitation>]) -> RigidRotor {
+        let cfg: RigidRotorConfig = toml::from_str(PAPER).unwrap();
+        RigidRotor::new(&cfg, exc).unwrap()
+    }
+
+    fn mat(f: impl Fn(MatMut<'_, f64>)) -> Mat<f64> {
+        let mut m = Mat::zeros(NDOF, NDOF);
+        f(m.as_mut());
+        m
+    }
+
+    /// K equals the spec's printed matrix (spec 2) for the paper's two bearings.
+    #[test]
+    fn stiffness_matches_spec_closed_form() {
+        let r = paper(&[]);
+        let k = mat(|o| r.stiffness(0.0, o));
+        let (kk, ll, lr) = (1e8, 0.33, 0.67);
+        let expect = [
+            [2.0 * kk, 0.0, 0.0, 0.0, lr * kk - ll * kk],
+            [0.0, 2.0 * kk, 0.0, ll * kk - lr * kk, 0.0],
+            [0.0, 0.0, 2.0 * kk, 0.0, 0.0],
+            [
+                0.0,
+                ll * kk - lr * kk,
+                0.0,
+                lr * lr * kk + ll * ll * kk,
+                0.0,
+            ],
+            [
+                lr * kk - ll * kk,
+                0.0,
+                0.0,
+                0.0,
+                lr * lr * kk + ll * ll * kk,
+            ],
+        ];
+        for i in 0..NDOF {
+            for j in 0..NDOF {
+                assert!(
+                    (k[(i, j)] - expect[i][j]).abs() <= 1e-6,
+                    "K[{i}][{j}] = {} vs {}",
+                    k[(i, j)],
+                    expect[i][j]
+                );
+            }
+        }
+        // The paper's damping rule: c = 2 zeta sqrt(m (aKr + aKl)).
+        let c = mat(|o| r.damping(0.0, o));
+        let cb = 2.0 * 0.001 * (5670.0f64 * 2e8).sqrt();
+        assert!((c[(0, 0)] - 2.0 * cb).abs() < 1e-9 * cb);
+        assert!((c[(4, 0)] - (lr - ll) * cb).abs() < 1e-9 * cb);
+    }
+
+    /// The gyroscopic matrix is skew and proportional to the speed.
+    #[test]
+    fn gyroscopic_is_skew() {
+        let r = paper(&[]);
+        let g = mat(|o| r.gyroscopic(0.0, o));
+        let om = units::rpm_to_rad_s(1000.0);
+        assert_eq!(g[(3, 4)], om * 7100.0);
+        assert_eq!(g[(4, 3)], -om * 7100.0);
+        let r2 = r.at_speed(2.0 * om);
+        let g2 = mat(|o| r2.gyroscopic(0.0, o));
+        assert_eq!(g2[(3, 4)], 2.0 * g[(3, 4)]);
+    }
+
+    /// The unbalance force rotates with the shaft at m Omega^2 |e| (paper Eq. 32-33).
+    #[test]
+    fn unbalance_force_magnitude_and_phase() {
+        let r = paper(&[]);
+        let om = r.speed();
+        let mut f = [0.0; NDOF];
+        for k in 0..8 {
+            let t = 0.013 * k as f64;
+            r.forcing(t, &mut f);
+            let mag = (f[0] * f[0] + f[1] * f[1]).sqrt();
+            let expect = 5670.0 * om * om * (2.0f64).sqrt() * 1e-4;
+            assert!((mag - expect).abs() < 1e-10 * expect);
+            // The force direction leads the spin angle by atan(eb/ea) = 45 degrees.
+            let ang = f[1].atan2(f[0]);
+            let d =
+                (ang - om * t - std::f64::consts::FRAC_PI_4).rem_euclid(2.0 * std::f64::consts::PI);
+            assert!(d < 1e-9 || (2.0 * std::f64::consts::PI - d) < 1e-9, "{d}");
+        }
+        // The harmonic description reproduces the time function.
+        let loads = r.harmonic_loads().unwrap();
+        let t = 0.0371;
+        r.forcing(t, &mut f);
+        for i in 0..NDOF {
+            let h: f64 = loads
+                .iter()
+                .map(|l| l.fc[i] * (l.omega * t).cos() + l.fs[i] * (l.omega * t).sin())
+                .sum();
+            assert!((h - f[i]).abs() < 1e-9 * 5670.0 * om * om * 1e-4, "dof {i}");
+        }
+    }
+
+    fn base(motion: whirl_core::BaseDof, amp: f64, phase: f64) -> Box<dyn Excitation> {
+        Box::new(crate::BaseHarmonic {
+            motion,
+            amplitude: amp,
+            frequency_ratio: Some(0.5),
+            frequency_hz: None,
+            frequency_rpm: None,
+            phase,
+        })
+    }
+
+    /// For every base DOF, the harmonic loads (0x, 1x, 2x) sum to the time-domain forcing,
+    /// and a pure translation gives F = m X0 wb^2 sin(wb t) (paper Eq. 42-43).
+    #[test]
+    fn harmonic_base_loads_equal_time_forcing() {
+        for dof in whirl_core::BaseDof::ALL {
+            let r = paper(&[base(dof, 2e-4, 0.4)]);
+            let loads = r.harmonic_loads().unwrap();
+            let mut f = [0.0; NDOF];
+            for k in 0..13 {
+                let t = 0.0173 * k as f64;
+                r.forcing(t, &mut f);
+                for i in 0..NDOF {
+                    let h: f64 = loads
+                        .iter()
+                        .map(|l| l.fc[i] * (l.omega * t).cos() + l.fs[i] * (l.omega * t).sin())
+                        .sum();
+                    assert!(
+                        (h - f[i]).abs() < 1e-9 * (1.0 + f[i].abs()),
+                        "{dof:?} dof {i} t {t}: {h} vs {}",
+                        f[i]
+                    );
+                }
+            }
+        }
+        let r = paper(&[base(whirl_core::BaseDof::TranslationX, 2e-4, 0.0)]);
+        let wb = r.speed() / 2.0;
+        let t = 0.021;
+        let mut f = [0.0; NDOF];
+        r.forcing(t, &mut f);
+        let mut f0 = [0.0; NDOF];
+        paper(&[]).forcing(t, &mut f0);
+        assert!((f[0] - f0[0] - 5670.0 * 2e-4 * wb * wb * (wb * t).sin()).abs() < 1e-9);
+    }
+
+    /// Base rotation about Y makes C and K periodic (spec 3); the time-invariant part drops them.
+    #[test]
+    fn base_rotation_terms() {
+        let r = paper(&[base(whirl_core::BaseDof::RotationY, 1e-3, 0.0)]);
+        assert!(!r.is_time_invariant());
+        let wb = r.speed() / 2.0;
+        let t = 0.3;
+        let wy = 1e-3 * wb * (wb * t).cos();
+        let ay = -1e-3 * wb * wb * (wb * t).sin();
+        let c = mat(|o| r.damping(t, o));
+        let c0 = paper(&[]).bearing_damping();
+        // D_b = 2 m [w]x: entry (0, 2) = 2 m w_y, (2, 0) = -2 m w_y.
+        assert!((c[(0, 2)] - c0[0][2] - 2.0 * 5670.0 * wy).abs() < 1e-9);
+        assert!((c[(2, 0)] - c0[2][0] + 2.0 * 5670.0 * wy).abs() < 1e-9);
+        let k = mat(|o| r.stiffness(t, o));
+        let k0 = paper(&[]).bearing_stiffness();
+        // K_b = m ([a]x + [w]x^2): (0,0) = -m w_y^2, (0,2) = m a_y.
+        assert!((k[(0, 0)] - k0[0][0] + 5670.0 * wy * wy).abs() < 1e-6);
+        assert!((k[(0, 2)] - k0[0][2] - 5670.0 * ay).abs() < 1e-6);
+        // Rotational load on theta_x: -Omega Ipd w_y (gyroscopic, the spec's sign).
+        let mut f = [0.0; NDOF];
+        r.forcing(t, &mut f);
+        let mut fu = [0.0; NDOF];
+        paper(&[]).forcing(t, &mut fu);
+        assert!((f[3] - fu[3] + r.speed() * 7100.0 * wy).abs() < 1e-9);
+        assert!((f[4] - fu[4] + 3550.0 * ay).abs() < 1e-9);
+        let lti = r.time_invariant_part();
+        assert!(lti.is_time_invariant());
+        let c_lti = mat(|o| lti.damping(t, o));
+        assert_eq!(c_lti[(0, 2)], c0[0][2]);
+    }
+
+    /// f_nl and its Jacobian for cubic bearings (spec 2), checked by finite differences.
+    #[test]
+    fn cubic_nonlinear_force_and_jacobian() {
+        let cfg: RigidRotorConfig = toml::from_str(&PAPER.replace(
+            "law = { type = \"linear\", k = [1.0e8, 1.0e8, 1.0e8] }",
+            "law = { type = \"cubic\", k1 = [1.0e8, 1.0e8, 1.0e8], k3 = [1.0e16, 1.0e16, 1.0e16] }",
+        ))
+        .unwrap();
+        let r = RigidRotor::new(&cfg, &[]).unwrap();
+        assert!(!r.is_linear());
+        let q = [1e-4, -5e-5, 2e-5, 3e-4, -1e-4];
+        let mut j = Mat::zeros(NDOF, NDOF);
+        let mut jd = Mat::zeros(NDOF, NDOF);
+        r.nonlinear_jacobian(0.0, &q, &[0.0; NDOF], j.as_mut(), jd.as_mut());
+        for k in 0..NDOF {
+            let h = 1e-9;
+            let (mut p, mut m) = (q, q);
+            p[k] += h;
+            m[k] -= h;
+            let (mut fp, mut fm) = ([0.0; NDOF], [0.0; NDOF]);
+            r.nonlinear_force(0.0, &p, &[0.0; NDOF], &mut fp);
+            r.nonlinear_force(0.0, &m, &[0.0; NDOF], &mut fm);
+            for i in 0..NDOF {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                assert!(
+                    (fd - j[(i, k)]).abs() < 1e-5 * j[(k, k)].abs().max(1.0),
+                    "J[{i}][{k}]"
+                );
+            }
+        }
+        // Left bearing x deflection x - Ll theta_y: its cube enters rows x and theta_y.
+        let mut f = [0.0; NDOF];
+        r.nonlinear_force(0.0, &q, &[0.0; NDOF], &mut f);
+        let dl = q[0] - 0.33 * q[4];
+        let dr = q[0] + 0.67 * q[4];
+        assert!((f[0] - 1e16 * (dl.powi(3) + dr.powi(3))).abs() < 1e-9);
+        assert!((f[4] - 1e16 * (-0.33 * dl.powi(3) + 0.67 * dr.powi(3))).abs() < 1e-9);
+    }
+
+    /// Through the plugin registry: `type` selects the model; a misspelt field is named.
+    #[test]
+    fn typetag_config_and_misspelt_field() {
+        #[derive(serde::Deserialize)]
+        struct Wrap {
+            model: Box<dyn ModelConfig>,
+        }
+        let src = format!(
+            "[model]\ntype = \"rigid_rotor\"\n{}",
+            PAPER.replace("[[bearings]]", "[[model.bearings]]")
+        );
+        let w: Wrap = toml::from_str(&src).unwrap();
+        assert_eq!(w.model.build(&[]).unwrap().ndof(), 5);
+        let e = toml::from_str::<Wrap>(&src.replace("polar_inertia", "polar_inertai"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("polar_inertai"), "{e}");
+        let e = toml::from_str::<Wrap>(&src.replace("rigid_rotor", "rigid_rotr"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("rigid_rotr"), "{e}");
+    }
+
+    #[test]
+    fn bad_input_names_the_field() {
+        let err = |src: &str| {
+            let cfg: RigidRotorConfig = toml::from_str(src).unwrap();
+            RigidRotor::new(&cfg, &[]).unwrap_err().to_string()
+        };
+        assert!(err(&PAPER.replace("mass = 5670.0", "mass = -1.0")).starts_with("model.mass:"));
+        assert!(
+            err(&PAPER.replace("polar_inertia = 7100.0", "polar_inertia = 0.0"))
+                .starts_with("model.polar_inertia:")
+        );
+        let e = err(&PAPER.replace(
+            "k = [1.0e8, 1.0e8, 1.0e8] }\n        [[bearings]]",
+            "k = [0.0, 0.0, 0.0] }\n        [[bearings]]",
+        ));
+        assert!(
+            e.starts_with("model.bearings: the bearings leave the rotor free"),
+            "{e}"
+        );
+        assert!(e.contains("left"), "{e}");
+        let e = err(&PAPER.replace("name = \"right\"", "name = \"left\""));
+        assert!(e.starts_with("model.bearings[1].name"), "{e}");
+        let e = err(&PAPER.replace("law = { type = \"linear\", k = [1.0e8, 1.0e8, 1.0e8] }\n        [[bearings]]",
+            "law = { type = \"linear\", k = [1.0e8, 1.0e8, 1.0e8], c = [1.0, 1.0, 1.0] }\n        [[bearings]]"));
+        assert!(e.starts_with("model.bearings[0].law.c"), "{e}");
+        // No axial stiffness at all: z is free.
+        let e = err(&PAPER.replace("k = [1.0e8, 1.0e8, 1.0e8]", "k = [1.0e8, 1.0e8, 0.0]"));
+        assert!(e.contains("its z motion"), "{e}");
+    }
+}
