@@ -155,3 +155,44 @@ pub fn table3(speeds_rpm: &[f64]) -> Result<Vec<[f64; 5]>> {
         })
         .collect())
 }
+
+/// A harmonic base excitation on `motion` with amplitude `amplitude` at `frequency_ratio` x the
+/// rotor speed (the sweeps replace the frequency).
+pub fn base_excitation(motion: whirl_core::BaseDof, amplitude: f64, frequency_ratio: f64) -> Box<dyn Excitation> {
+    Box::new(whirl_models::BaseHarmonic {
+        motion,
+        amplitude,
+        frequency_ratio: Some(frequency_ratio),
+        frequency_hz: None,
+        frequency_rpm: None,
+        phase: 0.0,
+    })
+}
+
+/// The paper's frequency-response sweep (Figs. 7-9, 11-12): base excitation on `motion`, damping
+/// ratio `zeta`, frequencies `f_start..=f_stop` Hz in steps of `f_step`, at `speeds_rpm`.
+pub fn sweep(
+    motion: whirl_core::BaseDof,
+    zeta: f64,
+    speeds_rpm: &[f64],
+    (f_start, f_stop, f_step): (f64, f64, f64),
+) -> Result<whirl_core::analysis::sweep::FrequencyResponse> {
+    let amplitude = if motion.index() < 3 { 2e-4 } else { 1e-4 };
+    let r = table1_rotor(1000.0, zeta, &[base_excitation(motion, amplitude, 0.5)])?;
+    let freqs: Vec<f64> = whirl_core::Range { start: f_start, stop: f_stop, step: f_step }
+        .values("frequency_hz")?
+        .into_iter()
+        .map(units::hz_to_rad_s)
+        .collect();
+    let speeds: Vec<f64> = speeds_rpm.iter().map(|&s| units::rpm_to_rad_s(s)).collect();
+    whirl_core::analysis::sweep::frequency_response(r.as_ref(), 0, &freqs, &speeds)
+}
+
+/// The peaks of one curve of a sweep: `(frequency_hz, amplitude)` of each strict local maximum.
+pub fn sweep_peaks(fr: &whirl_core::analysis::sweep::FrequencyResponse, speed: usize, point: usize) -> Vec<(f64, f64)> {
+    let curve = &fr.amax[speed][point];
+    whirl_core::analysis::sweep::peaks(curve)
+        .into_iter()
+        .map(|i| (units::rad_s_to_hz(fr.frequencies[i]), curve[i]))
+        .collect()
+}

@@ -28,6 +28,64 @@ pub struct FrequencyResponse {
     pub notes: Vec<String>,
 }
 
+/// One speed of a sweep: the model at that speed, its matrices, the swept excitation and the
+/// orbit points, set up once; [`SpeedSweep::amax`] evaluates one frequency.
+struct SpeedSweep<'a> {
+    model: Box<dyn Model>,
+    mats: LinearMatrices,
+    excitation: &'a dyn crate::Excitation,
+    source: String,
+    points: Vec<crate::OrbitPoint>,
+    amplitude: f64,
+}
+
+impl<'a> SpeedSweep<'a> {
+    fn new(lin: &dyn Model, speed: f64, excitation: &'a dyn crate::Excitation, index: usize, amplitude: f64) -> Self {
+        let model = lin.at_speed(speed);
+        let mats = LinearMatrices::of(model.as_ref());
+        let points = model.orbit_points();
+        SpeedSweep { model, mats, excitation, source: format!("excitations[{index}]"), points, amplitude }
+    }
+
+    /// `A_max / X0` of every orbit point at excitation frequency `w` (rad/s).
+    fn amax(&self, w: f64) -> Result<Vec<f64>> {
+        let e = self
+            .excitation
+            .with_frequency(w)
+            .ok_or_else(|| Error::not_applicable("frequency_response", "the excitation cannot change its frequency"))?;
+        let loads = self.model.excitation_loads(e.as_ref(), &self.source)?;
+        let load = loads.iter().find(|l| l.harmonic == 1).ok_or_else(|| {
+            Error::numerical("frequency_response", "the excitation produced no load at its frequency")
+        })?;
+        let (qc, qs) = self.mats.solve(w, &load.fc, &load.fs)?;
+        Ok(self
+            .points
+            .iter()
+            .map(|p| {
+                ellipse_max_radius(dot(&p.x_row, &qc), dot(&p.x_row, &qs), dot(&p.y_row, &qc), dot(&p.y_row, &qs))
+                    / self.amplitude.abs()
+            })
+            .collect())
+    }
+}
+
+/// The swept excitation of `model` and its amplitude, checked.
+fn swept(model: &dyn Model, excitation: usize) -> Result<(&dyn crate::Excitation, f64)> {
+    let exc = model.excitations().get(excitation).ok_or_else(|| {
+        Error::invalid(
+            "excitation",
+            format!("index {excitation} is out of range: the config has {} excitations", model.excitations().len()),
+        )
+    })?;
+    let h = exc.harmonic(model.speed()).ok_or_else(|| {
+        Error::not_applicable("frequency_response", format!("excitation {excitation} ({}) is not harmonic", exc.describe()))
+    })?;
+    if h.amplitude == 0.0 {
+        return Err(Error::invalid("excitation", format!("excitation {excitation} has zero amplitude")));
+    }
+    Ok((exc.as_ref(), h.amplitude))
+}
+
 /// Sweeps excitation `excitation` (an index into the model's excitations) over `frequencies`
 /// (rad/s) at each of `speeds` (rad/s). Parallel over speeds and frequencies.
 pub fn frequency_response(
@@ -37,71 +95,15 @@ pub fn frequency_response(
     speeds: &[f64],
 ) -> Result<FrequencyResponse> {
     let (lin, note) = super::linear_part(model, "frequency_response")?;
-    let exc = model.excitations().get(excitation).ok_or_else(|| {
-        Error::invalid(
-            "excitation",
-            format!(
-                "index {excitation} is out of range: the config has {} excitations",
-                model.excitations().len()
-            ),
-        )
-    })?;
-    let h = exc.harmonic(model.speed()).ok_or_else(|| {
-        Error::not_applicable(
-            "frequency_response",
-            format!(
-                "excitation {excitation} ({}) is not harmonic",
-                exc.describe()
-            ),
-        )
-    })?;
-    if h.amplitude == 0.0 {
-        return Err(Error::invalid(
-            "excitation",
-            format!("excitation {excitation} has zero amplitude"),
-        ));
-    }
+    let (exc, amplitude) = swept(model, excitation)?;
     let points = lin.orbit_points();
-    let source = format!("excitations[{excitation}]");
     let amax = speeds
         .par_iter()
         .map(|&speed| {
-            let m = lin.at_speed(speed);
-            let mats = LinearMatrices::of(m.as_ref());
-            let per_freq = frequencies
-                .par_iter()
-                .map(|&w| {
-                    let e = exc.with_frequency(w).ok_or_else(|| {
-                        Error::not_applicable(
-                            "frequency_response",
-                            "the excitation cannot change its frequency",
-                        )
-                    })?;
-                    let loads = m.excitation_loads(e.as_ref(), &source)?;
-                    let load = loads.iter().find(|l| l.harmonic == 1).ok_or_else(|| {
-                        Error::numerical(
-                            "frequency_response",
-                            "the excitation produced no load at its frequency",
-                        )
-                    })?;
-                    let (qc, qs) = mats.solve(w, &load.fc, &load.fs)?;
-                    Ok(points
-                        .iter()
-                        .map(|p| {
-                            ellipse_max_radius(
-                                dot(&p.x_row, &qc),
-                                dot(&p.x_row, &qs),
-                                dot(&p.y_row, &qc),
-                                dot(&p.y_row, &qs),
-                            ) / h.amplitude.abs()
-                        })
-                        .collect::<Vec<f64>>())
-                })
-                .collect::<Result<Vec<_>>>()?;
+            let sw = SpeedSweep::new(lin.as_ref(), speed, exc, excitation, amplitude);
+            let per_freq = frequencies.par_iter().map(|&w| sw.amax(w)).collect::<Result<Vec<_>>>()?;
             // Transpose to [point][frequency].
-            Ok((0..points.len())
-                .map(|p| per_freq.iter().map(|v| v[p]).collect())
-                .collect::<Vec<Vec<f64>>>())
+            Ok((0..points.len()).map(|p| per_freq.iter().map(|v| v[p]).collect()).collect::<Vec<Vec<f64>>>())
         })
         .collect::<Result<Vec<_>>>()?;
     let mut notes: Vec<String> = note.into_iter().collect();
@@ -112,10 +114,70 @@ pub fn frequency_response(
         speeds: speeds.to_vec(),
         frequencies: frequencies.to_vec(),
         points: points.iter().map(|p| p.name.clone()).collect(),
-        amplitude: h.amplitude,
+        amplitude,
         amax,
         notes,
     })
+}
+
+/// A resonance peak of one curve of a sweep: the grid maximum and the maximum refined between its
+/// grid neighbours (golden-section search on the exact response), so that peak heights do not
+/// depend on how close a grid point happens to fall to a sharp, lightly damped resonance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Peak {
+    /// Grid frequency of the local maximum (rad/s) and its amplitude.
+    pub grid_frequency: f64,
+    pub grid_amplitude: f64,
+    /// Refined frequency (rad/s) and amplitude (divided by X0, like the sweep).
+    pub frequency: f64,
+    pub amplitude: f64,
+}
+
+/// The peaks of curve `amax[speed][point]` of `fr`, each refined on the exact response of
+/// `model` (the same model and excitation index the sweep was computed with).
+pub fn refined_peaks(
+    model: &dyn Model,
+    excitation: usize,
+    fr: &FrequencyResponse,
+    speed: usize,
+    point: usize,
+) -> Result<Vec<Peak>> {
+    let (lin, _) = super::linear_part(model, "frequency_response")?;
+    let (exc, amplitude) = swept(model, excitation)?;
+    let sw = SpeedSweep::new(lin.as_ref(), fr.speeds[speed], exc, excitation, amplitude);
+    if point >= sw.points.len() {
+        return Err(Error::invalid("point", format!("index {point} is out of range")));
+    }
+    let response = |w: f64| -> Result<f64> { Ok(sw.amax(w)?[point]) };
+    let curve = &fr.amax[speed][point];
+    peaks(curve)
+        .into_iter()
+        .map(|i| {
+            // Golden-section search for the maximum on [w_{i-1}, w_{i+1}].
+            let g = (5.0_f64.sqrt() - 1.0) / 2.0;
+            let (mut a, mut b) = (fr.frequencies[i - 1], fr.frequencies[i + 1]);
+            let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+            let (mut fc, mut fd) = (response(c)?, response(d)?);
+            while (b - a) > 1e-12 * b.abs() {
+                if fc > fd {
+                    b = d;
+                    d = c;
+                    fd = fc;
+                    c = b - g * (b - a);
+                    fc = response(c)?;
+                } else {
+                    a = c;
+                    c = d;
+                    fc = fd;
+                    d = a + g * (b - a);
+                    fd = response(d)?;
+                }
+            }
+            let (w, amp) = if fc > fd { (c, fc) } else { (d, fd) };
+            let (w, amp) = if amp >= curve[i] { (w, amp) } else { (fr.frequencies[i], curve[i]) };
+            Ok(Peak { grid_frequency: fr.frequencies[i], grid_amplitude: curve[i], frequency: w, amplitude: amp })
+        })
+        .collect()
 }
 
 /// Indices of the strict local maxima of `curve` (interior points only).
