@@ -158,7 +158,11 @@ pub fn table3(speeds_rpm: &[f64]) -> Result<Vec<[f64; 5]>> {
 
 /// A harmonic base excitation on `motion` with amplitude `amplitude` at `frequency_ratio` x the
 /// rotor speed (the sweeps replace the frequency).
-pub fn base_excitation(motion: whirl_core::BaseDof, amplitude: f64, frequency_ratio: f64) -> Box<dyn Excitation> {
+pub fn base_excitation(
+    motion: whirl_core::BaseDof,
+    amplitude: f64,
+    frequency_ratio: f64,
+) -> Box<dyn Excitation> {
     Box::new(whirl_models::BaseHarmonic {
         motion,
         amplitude,
@@ -179,17 +183,25 @@ pub fn sweep(
 ) -> Result<whirl_core::analysis::sweep::FrequencyResponse> {
     let amplitude = if motion.index() < 3 { 2e-4 } else { 1e-4 };
     let r = table1_rotor(1000.0, zeta, &[base_excitation(motion, amplitude, 0.5)])?;
-    let freqs: Vec<f64> = whirl_core::Range { start: f_start, stop: f_stop, step: f_step }
-        .values("frequency_hz")?
-        .into_iter()
-        .map(units::hz_to_rad_s)
-        .collect();
+    let freqs: Vec<f64> = whirl_core::Range {
+        start: f_start,
+        stop: f_stop,
+        step: f_step,
+    }
+    .values("frequency_hz")?
+    .into_iter()
+    .map(units::hz_to_rad_s)
+    .collect();
     let speeds: Vec<f64> = speeds_rpm.iter().map(|&s| units::rpm_to_rad_s(s)).collect();
     whirl_core::analysis::sweep::frequency_response(r.as_ref(), 0, &freqs, &speeds)
 }
 
 /// The peaks of one curve of a sweep: `(frequency_hz, amplitude)` of each strict local maximum.
-pub fn sweep_peaks(fr: &whirl_core::analysis::sweep::FrequencyResponse, speed: usize, point: usize) -> Vec<(f64, f64)> {
+pub fn sweep_peaks(
+    fr: &whirl_core::analysis::sweep::FrequencyResponse,
+    speed: usize,
+    point: usize,
+) -> Vec<(f64, f64)> {
     let curve = &fr.amax[speed][point];
     whirl_core::analysis::sweep::peaks(curve)
         .into_iter()

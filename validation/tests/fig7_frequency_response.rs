@@ -19,15 +19,25 @@ fn peaks_sit_on_the_table3_frequencies() {
     let at_rest = paper::sweep_peaks(&fr, 0, 0);
     let t2 = paper::table2_closed_form();
     assert_eq!(at_rest.len(), 2, "{at_rest:?}");
-    assert!((at_rest[0].0 - t2[0]).abs() <= STEP && (at_rest[1].0 - t2[3]).abs() <= STEP, "{at_rest:?}");
+    assert!(
+        (at_rest[0].0 - t2[0]).abs() <= STEP && (at_rest[1].0 - t2[3]).abs() <= STEP,
+        "{at_rest:?}"
+    );
     for (i, (label, row)) in printed.rows.iter().enumerate() {
         let peaks = paper::sweep_peaks(&fr, i + 1, 0);
         let want = [row[0], row[1], row[3], row[4]]; // f1B, f1F, f2B, f2F
         assert_eq!(peaks.len(), 4, "{label} rpm: {peaks:?}");
         for (p, w) in peaks.iter().zip(want) {
-            assert!((p.0 - w).abs() <= STEP, "{label} rpm: peak {} Hz vs Table 3 {w}", p.0);
+            assert!(
+                (p.0 - w).abs() <= STEP,
+                "{label} rpm: peak {} Hz vs Table 3 {w}",
+                p.0
+            );
         }
-        assert!(peaks.iter().all(|p| (p.0 - row[2]).abs() > 0.2), "fa shows at {label} rpm");
+        assert!(
+            peaks.iter().all(|p| (p.0 - row[2]).abs() > 0.2),
+            "fa shows at {label} rpm"
+        );
     }
     // The amplitudes are normalised by X0 and grid-independent of it.
     assert_eq!(fr.amplitude, 2e-4);

@@ -23,9 +23,16 @@ fn table2_matches_printed_digits() {
     for (i, (label, row)) in printed.rows.iter().enumerate() {
         for c in ["exact", "jacobi", "qr"] {
             let p = row[col(c)];
-            assert!((ours[i] - p).abs() <= 0.5e-6 + 1e-12, "{label} {c}: whirl {} vs printed {p}", ours[i]);
+            assert!(
+                (ours[i] - p).abs() <= 0.5e-6 + 1e-12,
+                "{label} {c}: whirl {} vs printed {p}",
+                ours[i]
+            );
         }
         let matlab = row[col("matlab")];
-        assert!((ours[i] - matlab).abs() > 1e-3, "{label}: the MATLAB column is expected to differ");
+        assert!(
+            (ours[i] - matlab).abs() > 1e-3,
+            "{label}: the MATLAB column is expected to differ"
+        );
     }
 }

@@ -15,7 +15,11 @@ fn table3_own_code_to_printed_digits() {
         for (k, (p, o)) in row.iter().zip(f).enumerate() {
             let rel = (o - p).abs() / p;
             worst = worst.max(rel);
-            assert!(rel <= 2e-6, "{label} rpm {}: printed {p}, whirl {o:.7} (relative {rel:.2e})", printed.columns[k]);
+            assert!(
+                rel <= 2e-6,
+                "{label} rpm {}: printed {p}, whirl {o:.7} (relative {rel:.2e})",
+                printed.columns[k]
+            );
         }
     }
     assert!(worst > 0.0);
@@ -27,13 +31,37 @@ fn table3_own_code_to_printed_digits() {
 #[test]
 fn whirl_directions_and_gyroscopic_trend() {
     let r = paper::table1_rotor(0.0, 0.0, &[]).unwrap();
-    let speeds: Vec<f64> = (0..=13).map(|k| units::rpm_to_rad_s(100.0 * k as f64)).collect();
-    let c = campbell(r.as_ref(), &speeds, &CampbellParams { damped: false, ..Default::default() }).unwrap();
+    let speeds: Vec<f64> = (0..=13)
+        .map(|k| units::rpm_to_rad_s(100.0 * k as f64))
+        .collect();
+    let c = campbell(
+        r.as_ref(),
+        &speeds,
+        &CampbellParams {
+            damped: false,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     for (i, ms) in c.modes.iter().enumerate().skip(1) {
         let count = |w| ms.iter().filter(|m| m.whirl == w).count();
-        assert_eq!((count(Whirl::Backward), count(Whirl::Forward), count(Whirl::None)), (2, 2, 1), "speed {i}");
+        assert_eq!(
+            (
+                count(Whirl::Backward),
+                count(Whirl::Forward),
+                count(Whirl::None)
+            ),
+            (2, 2, 1),
+            "speed {i}"
+        );
         let prev = &c.modes[i - 1];
-        let f = |ms: &[whirl_core::analysis::campbell::Mode], w, k| ms.iter().filter(|m| m.whirl == w).nth(k).unwrap().frequency_hz;
+        let f = |ms: &[whirl_core::analysis::campbell::Mode], w, k| {
+            ms.iter()
+                .filter(|m| m.whirl == w)
+                .nth(k)
+                .unwrap()
+                .frequency_hz
+        };
         if i > 1 {
             for k in 0..2 {
                 assert!(f(ms, Whirl::Forward, k) > f(prev, Whirl::Forward, k));
@@ -53,7 +81,12 @@ fn whirl_directions_and_gyroscopic_trend() {
 #[test]
 fn damped_campbell_is_close_and_stable() {
     let r = paper::table1_rotor(0.0, 0.001, &[]).unwrap();
-    let c = campbell(r.as_ref(), &[units::rpm_to_rad_s(1000.0)], &CampbellParams::default()).unwrap();
+    let c = campbell(
+        r.as_ref(),
+        &[units::rpm_to_rad_s(1000.0)],
+        &CampbellParams::default(),
+    )
+    .unwrap();
     let undamped = paper::table3(&[1000.0]).unwrap()[0];
     let mut ours: Vec<f64> = c.modes[0].iter().map(|m| m.frequency_hz).collect();
     let mut want = undamped.to_vec();
@@ -62,5 +95,7 @@ fn damped_campbell_is_close_and_stable() {
     for (o, w) in ours.iter().zip(&want) {
         assert!((o - w).abs() / w < 1e-5, "{o} vs {w}");
     }
-    assert!(c.modes[0].iter().all(|m| m.damping_ratio > 0.0 && m.damping_ratio < 0.01));
+    assert!(c.modes[0]
+        .iter()
+        .all(|m| m.damping_ratio > 0.0 && m.damping_ratio < 0.01));
 }

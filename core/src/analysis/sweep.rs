@@ -40,30 +40,52 @@ struct SpeedSweep<'a> {
 }
 
 impl<'a> SpeedSweep<'a> {
-    fn new(lin: &dyn Model, speed: f64, excitation: &'a dyn crate::Excitation, index: usize, amplitude: f64) -> Self {
+    fn new(
+        lin: &dyn Model,
+        speed: f64,
+        excitation: &'a dyn crate::Excitation,
+        index: usize,
+        amplitude: f64,
+    ) -> Self {
         let model = lin.at_speed(speed);
         let mats = LinearMatrices::of(model.as_ref());
         let points = model.orbit_points();
-        SpeedSweep { model, mats, excitation, source: format!("excitations[{index}]"), points, amplitude }
+        SpeedSweep {
+            model,
+            mats,
+            excitation,
+            source: format!("excitations[{index}]"),
+            points,
+            amplitude,
+        }
     }
 
     /// `A_max / X0` of every orbit point at excitation frequency `w` (rad/s).
     fn amax(&self, w: f64) -> Result<Vec<f64>> {
-        let e = self
-            .excitation
-            .with_frequency(w)
-            .ok_or_else(|| Error::not_applicable("frequency_response", "the excitation cannot change its frequency"))?;
+        let e = self.excitation.with_frequency(w).ok_or_else(|| {
+            Error::not_applicable(
+                "frequency_response",
+                "the excitation cannot change its frequency",
+            )
+        })?;
         let loads = self.model.excitation_loads(e.as_ref(), &self.source)?;
         let load = loads.iter().find(|l| l.harmonic == 1).ok_or_else(|| {
-            Error::numerical("frequency_response", "the excitation produced no load at its frequency")
+            Error::numerical(
+                "frequency_response",
+                "the excitation produced no load at its frequency",
+            )
         })?;
         let (qc, qs) = self.mats.solve(w, &load.fc, &load.fs)?;
         Ok(self
             .points
             .iter()
             .map(|p| {
-                ellipse_max_radius(dot(&p.x_row, &qc), dot(&p.x_row, &qs), dot(&p.y_row, &qc), dot(&p.y_row, &qs))
-                    / self.amplitude.abs()
+                ellipse_max_radius(
+                    dot(&p.x_row, &qc),
+                    dot(&p.x_row, &qs),
+                    dot(&p.y_row, &qc),
+                    dot(&p.y_row, &qs),
+                ) / self.amplitude.abs()
             })
             .collect())
     }
@@ -74,14 +96,26 @@ fn swept(model: &dyn Model, excitation: usize) -> Result<(&dyn crate::Excitation
     let exc = model.excitations().get(excitation).ok_or_else(|| {
         Error::invalid(
             "excitation",
-            format!("index {excitation} is out of range: the config has {} excitations", model.excitations().len()),
+            format!(
+                "index {excitation} is out of range: the config has {} excitations",
+                model.excitations().len()
+            ),
         )
     })?;
     let h = exc.harmonic(model.speed()).ok_or_else(|| {
-        Error::not_applicable("frequency_response", format!("excitation {excitation} ({}) is not harmonic", exc.describe()))
+        Error::not_applicable(
+            "frequency_response",
+            format!(
+                "excitation {excitation} ({}) is not harmonic",
+                exc.describe()
+            ),
+        )
     })?;
     if h.amplitude == 0.0 {
-        return Err(Error::invalid("excitation", format!("excitation {excitation} has zero amplitude")));
+        return Err(Error::invalid(
+            "excitation",
+            format!("excitation {excitation} has zero amplitude"),
+        ));
     }
     Ok((exc.as_ref(), h.amplitude))
 }
@@ -101,9 +135,14 @@ pub fn frequency_response(
         .par_iter()
         .map(|&speed| {
             let sw = SpeedSweep::new(lin.as_ref(), speed, exc, excitation, amplitude);
-            let per_freq = frequencies.par_iter().map(|&w| sw.amax(w)).collect::<Result<Vec<_>>>()?;
+            let per_freq = frequencies
+                .par_iter()
+                .map(|&w| sw.amax(w))
+                .collect::<Result<Vec<_>>>()?;
             // Transpose to [point][frequency].
-            Ok((0..points.len()).map(|p| per_freq.iter().map(|v| v[p]).collect()).collect::<Vec<Vec<f64>>>())
+            Ok((0..points.len())
+                .map(|p| per_freq.iter().map(|v| v[p]).collect())
+                .collect::<Vec<Vec<f64>>>())
         })
         .collect::<Result<Vec<_>>>()?;
     let mut notes: Vec<String> = note.into_iter().collect();
@@ -146,7 +185,10 @@ pub fn refined_peaks(
     let (exc, amplitude) = swept(model, excitation)?;
     let sw = SpeedSweep::new(lin.as_ref(), fr.speeds[speed], exc, excitation, amplitude);
     if point >= sw.points.len() {
-        return Err(Error::invalid("point", format!("index {point} is out of range")));
+        return Err(Error::invalid(
+            "point",
+            format!("index {point} is out of range"),
+        ));
     }
     let response = |w: f64| -> Result<f64> { Ok(sw.amax(w)?[point]) };
     let curve = &fr.amax[speed][point];
@@ -174,8 +216,17 @@ pub fn refined_peaks(
                 }
             }
             let (w, amp) = if fc > fd { (c, fc) } else { (d, fd) };
-            let (w, amp) = if amp >= curve[i] { (w, amp) } else { (fr.frequencies[i], curve[i]) };
-            Ok(Peak { grid_frequency: fr.frequencies[i], grid_amplitude: curve[i], frequency: w, amplitude: amp })
+            let (w, amp) = if amp >= curve[i] {
+                (w, amp)
+            } else {
+                (fr.frequencies[i], curve[i])
+            };
+            Ok(Peak {
+                grid_frequency: fr.frequencies[i],
+                grid_amplitude: curve[i],
+                frequency: w,
+                amplitude: amp,
+            })
         })
         .collect()
 }
