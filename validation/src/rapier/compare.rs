@@ -6,7 +6,9 @@
 //! - `half-range`: (max - min) / 2 over the window (an orbit amplitude);
 //! - at each known tone (the model's harmonic-load frequencies and `extra_harmonics` x Omega)
 //!   whose ODE amplitude is at least `tone_threshold` of the signal's largest: the peak
-//!   frequency and amplitude of a Hann-windowed DFT (zero mean), searched within one bin;
+//!   frequency and amplitude of a Hann-windowed DFT (zero mean), searched within one bin and a
+//!   quarter of the way to the nearest other tone (so give a window of at least four bins
+//!   between tones: 8 revolutions for tones at Omega/2 and Omega);
 //! - `rms`: ode = RMS of the ODE signal, rapier = RMS of rapier's, relative difference =
 //!   RMS(rapier - ode) / RMS(ode): it sees phase as well as amplitude.
 //!
@@ -52,8 +54,8 @@ pub struct CrosscheckParams {
 impl Default for CrosscheckParams {
     fn default() -> Self {
         CrosscheckParams {
-            dts: vec![1e-4, 5e-5, 2.5e-5],
-            window: Window::Revolutions(4.0),
+            dts: vec![5e-5, 2.5e-5, 1.25e-5],
+            window: Window::Revolutions(8.0),
             extra_harmonics: Vec::new(),
             tone_threshold: 0.02,
         }
@@ -213,13 +215,12 @@ pub fn hann_amplitude(times: &[f64], x: &[f64], omega: f64) -> f64 {
     2.0 * (re * re + im * im).sqrt() / wsum
 }
 
-/// The DFT peak within one bin of `omega`: (frequency, amplitude), grid search then a parabola.
-fn peak_near(times: &[f64], x: &[f64], omega: f64) -> (f64, f64) {
-    let span = times[times.len() - 1] - times[0];
-    let bin = 2.0 * PI / span;
+/// The DFT peak within `half_width` (rad/s) of `omega`: (frequency, amplitude), grid search
+/// then a parabola.
+fn peak_near(times: &[f64], x: &[f64], omega: f64, half_width: f64) -> (f64, f64) {
     const N: usize = 21;
     let grid: Vec<f64> = (0..N)
-        .map(|i| omega - bin + 2.0 * bin * i as f64 / (N - 1) as f64)
+        .map(|i| omega - half_width + 2.0 * half_width * i as f64 / (N - 1) as f64)
         .collect();
     let amps: Vec<f64> = grid.iter().map(|&w| hann_amplitude(times, x, w)).collect();
     let i = (0..N)
@@ -421,8 +422,16 @@ pub fn crosscheck(
             ));
         }
         for &(i, w) in sel.iter() {
-            let (fo, ao) = peak_near(&oh.times, &os[i], w);
-            let (fr, ar) = peak_near(&rh.times, &rs[i], w);
+            // Within one DFT bin, and a quarter of the way to the nearest other tone (the
+            // Hann main lobe is two bins wide each side).
+            let sep = tones
+                .iter()
+                .filter(|t| **t != w)
+                .map(|t| (t - w).abs())
+                .fold(w, f64::min);
+            let hw = (2.0 * PI / window).min(0.25 * sep);
+            let (fo, ao) = peak_near(&oh.times, &os[i], w, hw);
+            let (fr, ar) = peak_near(&rh.times, &rs[i], w, hw);
             let hz = units::rad_s_to_hz(w);
             rows.push((
                 format!("{} tone {hz:.3} Hz amplitude", names[i]),
@@ -683,7 +692,7 @@ mod tests {
             .map(|t| 3e-5 * (w * t + 0.4).sin() + 1e-5 * (0.5 * w * t).cos() + 2e-6)
             .collect();
         assert!((hann_amplitude(&times, &x, w) - 3e-5).abs() < 1e-3 * 3e-5);
-        let (f, a) = peak_near(&times, &x, w * 1.002);
+        let (f, a) = peak_near(&times, &x, w * 1.002, 2.0 * PI / 0.4);
         assert!((f - w).abs() < 1e-3 * w, "{f} {w}");
         assert!((a - 3e-5).abs() < 1e-3 * 3e-5);
     }
