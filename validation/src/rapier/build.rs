@@ -404,14 +404,22 @@ impl<'a> RapierRotor<'a> {
         self.world.bodies[self.base].set_next_kinematic_position(next);
         self.world.step();
         self.steps += 1;
+        // Divergence guard: a disk a metre off its undeflected place (or tilted past 60 degrees)
+        // has left its bearings; symplectic Euler is stable only for omega_max dt < 2.
         let d = &self.world.bodies[self.disk];
-        let finite =
-            d.translation().is_finite() && d.linvel().is_finite() && d.angvel().is_finite();
-        if !finite {
+        let pb = self.world.bodies[self.base].position();
+        let off = d.translation() - pb.transform_point(vec3(self.spec.center_of_mass));
+        let axis = pb.rotation.inverse() * (d.position().rotation * Vector::Z);
+        let finite = off.is_finite() && d.linvel().is_finite() && d.angvel().is_finite();
+        if !finite || off.length() > 1.0 || axis.z < 0.5 {
             return Err(Error::Solver {
                 solver: format!("rapier (dt = {:e} s)", self.dt),
                 t: self.time(),
-                message: "the disk's state is not finite (time step too large?)".into(),
+                message: format!(
+                    "the disk diverged ({:.3e} m off its undeflected place): the time step is \
+                     too large for the stiffest mode",
+                    off.length()
+                ),
             });
         }
         Ok(())
@@ -447,4 +455,87 @@ pub(crate) fn rebuild_check(model: &dyn Model) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper;
+    use whirl_core::BaseDof;
+
+    fn spec(excitations: &[Box<dyn Excitation>]) -> RotorSpec {
+        let mut c = paper::table1_config();
+        c.damping_ratio = Some(0.005);
+        RotorSpec::from_config(&c, excitations).unwrap()
+    }
+
+    /// Building the world from a state and measuring it gives the state back, on a tilted,
+    /// displaced base; the bearing deflections are `B q` to second order.
+    #[test]
+    fn initial_state_round_trips() {
+        // Phases so that the base is displaced and tilted at t = 0.
+        let harmonic = |motion, amplitude, phase| -> Box<dyn Excitation> {
+            Box::new(whirl_models::BaseHarmonic {
+                motion,
+                amplitude,
+                frequency_ratio: Some(0.5),
+                frequency_hz: None,
+                frequency_rpm: None,
+                phase,
+            })
+        };
+        let rot = harmonic(BaseDof::RotationY, 1e-3, 0.7);
+        let tr = harmonic(BaseDof::TranslationX, 2e-4, 1.1);
+        let s = spec(&[rot, tr]);
+        assert!(s.base_motion(0.0).rotation[1].abs() > 1e-4);
+        let state = State {
+            q: [3e-5, -2e-5, 1e-6, 4e-5, -6e-5],
+            qd: [1e-3, 2e-3, 0.0, -1e-3, 3e-3],
+        };
+        let r = RapierRotor::new(&s, &state, 1e-5).unwrap();
+        let mut m = Measurement {
+            q: [0.0; NDOF],
+            deflections: Vec::new(),
+        };
+        r.measure(&mut m).unwrap();
+        for i in 0..NDOF {
+            assert!((m.q[i] - state.q[i]).abs() < 1e-12, "{i}: {:?}", m.q);
+        }
+        for (b, d) in s.bearings.iter().zip(&m.deflections) {
+            let q = &state.q;
+            let bq = [q[0] + b.position * q[4], q[1] - b.position * q[3], q[2]];
+            // Second order: the axial s (1 - cos theta).
+            let tol = b.position.abs() * (q[3] * q[3] + q[4] * q[4]) + 1e-13;
+            for i in 0..3 {
+                assert!((d[i] - bq[i]).abs() < tol, "{}: {d:?} vs {bq:?}", b.name);
+            }
+        }
+    }
+
+    #[test]
+    fn two_rotation_axes_are_refused_by_name() {
+        let c = paper::table1_config();
+        let e = RotorSpec::from_config(
+            &c,
+            &[
+                paper::base_excitation(BaseDof::RotationX, 1e-4, 0.5),
+                paper::base_excitation(BaseDof::RotationY, 1e-4, 0.5),
+            ],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("rapier_crosscheck: base rotation about more than one axis"),
+            "{e}"
+        );
+        assert!(e.contains("rotation_x and rotation_y"), "{e}");
+    }
+
+    #[test]
+    fn config_errors_keep_the_models_field_names() {
+        let mut c = paper::table1_config();
+        c.mass = -1.0;
+        let e = RotorSpec::from_config(&c, &[]).unwrap_err().to_string();
+        assert!(e.starts_with("model.mass"), "{e}");
+    }
 }

@@ -686,13 +686,14 @@ mod tests {
     #[test]
     fn hann_amplitude_of_a_tone() {
         let w = 2.0 * PI * 16.0;
-        let times: Vec<f64> = (0..=4000).map(|k| k as f64 * 1e-4).collect();
+        // 0.5 s: whole periods of both tones.
+        let times: Vec<f64> = (0..=5000).map(|k| k as f64 * 1e-4).collect();
         let x: Vec<f64> = times
             .iter()
             .map(|t| 3e-5 * (w * t + 0.4).sin() + 1e-5 * (0.5 * w * t).cos() + 2e-6)
             .collect();
         assert!((hann_amplitude(&times, &x, w) - 3e-5).abs() < 1e-3 * 3e-5);
-        let (f, a) = peak_near(&times, &x, w * 1.002, 2.0 * PI / 0.4);
+        let (f, a) = peak_near(&times, &x, w * 1.002, 2.0 * PI / 0.5);
         assert!((f - w).abs() < 1e-3 * w, "{f} {w}");
         assert!((a - 3e-5).abs() < 1e-3 * 3e-5);
     }
