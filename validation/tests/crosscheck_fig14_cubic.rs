@@ -9,6 +9,8 @@
 //! nonlinear transient from identical initial states. Replace `rk4_history` by Dopri5 (tight
 //! tolerances, dense output) when it lands.
 
+#![allow(clippy::needless_range_loop)]
+
 use whirl_core::faer::Mat;
 use whirl_core::{Model, Result};
 use whirl_validation::paper;

@@ -51,6 +51,9 @@
 //! representable but the ODE model drops its couplings (spec section 3), so [`crosscheck`]
 //! refuses to compare it.
 
+// Index loops over 3-vectors and DOFs read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 mod build;
 mod compare;
 mod reference;
