@@ -1,0 +1,674 @@
+//! The discretized harmonic-balance system of one model at one fundamental frequency, and its
+//! alternating frequency-time (AFT) evaluation.
+//!
+//! Unknowns: `x = [c_0; a_1; b_1; ...; a_H; b_H]` (blocks of `n`), `q(t) = c_0 + sum_k a_k
+//! cos(k w t) + b_k sin(k w t)`. Residual (the Galerkin projection of the equation of motion):
+//!
+//! ```text
+//! R(x) = A(w) x + P f_nl(Q x, Q' x, t) - P F(t)
+//! ```
+//!
+//! - `Q`, `Q'`: synthesis of q(t_j), q'(t_j) at `N` samples `t_j = j T / N` (inverse DFT);
+//!   `P`: the projection (DFT), weights `1/N` for the constant and `2/N` for cos and sin.
+//! - `A(w)`: the linear part. The time-invariant matrices (from
+//!   [`Model::time_invariant_part`]) go in directly, block by block:
+//!   `[[K - (kw)^2 M, kw D], [-kw D, K - (kw)^2 M]]` for harmonic k, `K` for the constant,
+//!   `D = C + G`. The time-varying remainders `dM(t)`, `dD(t)`, `dK(t)` (base rotation) go in
+//!   through AFT once per parameter value: their sampled DFT coefficients `G_m` (m = 0..2H)
+//!   give every Galerkin block by the product-to-sum identities
+//!   `sum_j cos(k t_j) G_j cos(l t_j) = (G^c_{k-l} + G^c_{k+l}) / 2` (and the three like it),
+//!   which hold exactly at the samples, so the blocks are exactly `P dK Q` (likewise `P dD Q'`,
+//!   `P dM Q''`).
+//! - The Jacobian of the nonlinear term is `P J(t) Q + P J_d(t) Q'` with `J = df_nl/dq`,
+//!   `J_d = df_nl/dq'` from [`Model::nonlinear_jacobian`], built by the same identities from
+//!   the DFT coefficients of the sampled Jacobians: the exact derivative of the discrete
+//!   residual.
+//!
+//! The DFTs are direct sums over a table of `cos(2 pi r / N)`: for the sizes harmonic balance
+//! uses (2H + 1 <= ~60, n small) this is cheaper than FFT plans and exact to round-off.
+//!
+//! Aliasing: the projection is exact (no aliasing) when `N > 2H + p` for matrices with harmonics
+//! up to p, `N > 4H` for a cubic nonlinearity, `N > H + p_F` for forcing with harmonics up to
+//! `p_F` ([`bandwidth`] measures p and p_F).
+
+use faer::reborrow::ReborrowMut;
+use faer::{Mat, MatMut, MatRef};
+use whirl_core::Model;
+
+/// The kind of basis function of block `b`: 0 constant, `2k - 1` cos(k w t), `2k` sin(k w t).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Cos,
+    Sin,
+}
+
+#[inline]
+fn kind(b: usize) -> (Kind, usize) {
+    if b == 0 {
+        (Kind::Cos, 0)
+    } else if b % 2 == 1 {
+        (Kind::Cos, b.div_ceil(2))
+    } else {
+        (Kind::Sin, b / 2)
+    }
+}
+
+/// The Fourier tables: `N` samples, `H` harmonics.
+#[derive(Clone, Debug)]
+pub struct Basis {
+    pub harmonics: usize,
+    pub samples: usize,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl Basis {
+    pub fn new(harmonics: usize, samples: usize) -> Self {
+        let n = samples as f64;
+        let (sin, cos) = (0..samples)
+            .map(|r| (2.0 * std::f64::consts::PI * r as f64 / n).sin_cos())
+            .unzip();
+        Basis {
+            harmonics,
+            samples,
+            cos,
+            sin,
+        }
+    }
+    /// Number of blocks, 2H + 1.
+    pub fn blocks(&self) -> usize {
+        2 * self.harmonics + 1
+    }
+    #[inline]
+    fn c(&self, m: usize, j: usize) -> f64 {
+        self.cos[(m * j) % self.samples]
+    }
+    #[inline]
+    fn s(&self, m: usize, j: usize) -> f64 {
+        self.sin[(m * j) % self.samples]
+    }
+    /// Basis function of block `b` at sample `j`.
+    #[inline]
+    fn phi(&self, b: usize, j: usize) -> f64 {
+        match kind(b) {
+            (Kind::Cos, k) => self.c(k, j),
+            (Kind::Sin, k) => self.s(k, j),
+        }
+    }
+    /// Its time derivative divided by w.
+    #[inline]
+    fn dphi(&self, b: usize, j: usize) -> f64 {
+        match kind(b) {
+            (Kind::Cos, k) => -(k as f64) * self.s(k, j),
+            (Kind::Sin, k) => k as f64 * self.c(k, j),
+        }
+    }
+    #[inline]
+    fn weight(&self, b: usize) -> f64 {
+        if b == 0 {
+            1.0 / self.samples as f64
+        } else {
+            2.0 / self.samples as f64
+        }
+    }
+
+    /// `q(t_j)` and `q'(t_j)` of the coefficients `x` (n per block) into `q`, `qd` (n per
+    /// sample): the inverse DFT.
+    pub fn synthesize(&self, n: usize, omega: f64, x: &[f64], q: &mut [f64], qd: &mut [f64]) {
+        q.fill(0.0);
+        qd.fill(0.0);
+        for j in 0..self.samples {
+            let (qj, qdj) = (&mut q[j * n..(j + 1) * n], &mut qd[j * n..(j + 1) * n]);
+            for b in 0..self.blocks() {
+                let (p, dp) = (self.phi(b, j), omega * self.dphi(b, j));
+                let xb = &x[b * n..(b + 1) * n];
+                for i in 0..n {
+                    qj[i] += p * xb[i];
+                    qdj[i] += dp * xb[i];
+                }
+            }
+        }
+    }
+
+    /// Adds the projection (DFT) of the samples `f` (n per sample) times `scale` to `r`.
+    pub fn project_add(&self, n: usize, f: &[f64], scale: f64, r: &mut [f64]) {
+        for b in 0..self.blocks() {
+            let w = scale * self.weight(b);
+            let rb = &mut r[b * n..(b + 1) * n];
+            for j in 0..self.samples {
+                let p = w * self.phi(b, j);
+                for i in 0..n {
+                    rb[i] += p * f[j * n + i];
+                }
+            }
+        }
+    }
+
+    /// Adds sample `j` of a matrix function `g` to its DFT sums `gc[m] += g cos(m t_j)`,
+    /// `gs[m] += g sin(m t_j)`, m = 0..2H (flat, `n x n` column-major per m).
+    pub fn accumulate(&self, j: usize, g: MatRef<'_, f64>, gc: &mut [f64], gs: &mut [f64]) {
+        let n = g.nrows();
+        for m in 0..=2 * self.harmonics {
+            let (c, s) = (self.c(m, j), self.s(m, j));
+            let (gcm, gsm) = (
+                &mut gc[m * n * n..(m + 1) * n * n],
+                &mut gs[m * n * n..(m + 1) * n * n],
+            );
+            for col in 0..n {
+                for row in 0..n {
+                    let v = g[(row, col)];
+                    if v != 0.0 {
+                        gcm[col * n + row] += c * v;
+                        gsm[col * n + row] += s * v;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds `scale P G(t) Q^(deriv)` to `out` from the DFT sums `gc`, `gs` of G (see
+    /// [`Basis::accumulate`]): the Galerkin matrix of the term `G(t) q^(deriv)(t)`, deriv = 0,
+    /// 1, 2, at fundamental `omega`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_galerkin(
+        &self,
+        n: usize,
+        gc: &[f64],
+        gs: &[f64],
+        deriv: u32,
+        omega: f64,
+        scale: f64,
+        mut out: MatMut<'_, f64>,
+    ) {
+        let nn = n * n;
+        let sgn = |d: isize| d.signum() as f64;
+        for rb in 0..self.blocks() {
+            let (rk, k) = kind(rb);
+            let wt = scale * self.weight(rb);
+            for cb in 0..self.blocks() {
+                let (ck0, l) = kind(cb);
+                let lw = l as f64 * omega;
+                // The deriv-th derivative of the column basis function: a factor and a kind.
+                let (ck, fac) = match (deriv, ck0) {
+                    (0, c) => (c, 1.0),
+                    (_, _) if l == 0 => continue,
+                    (1, Kind::Cos) => (Kind::Sin, -lw),
+                    (1, Kind::Sin) => (Kind::Cos, lw),
+                    (_, c) => (c, -lw * lw),
+                };
+                let d = k as isize - l as isize;
+                let (lo, hi) = (d.unsigned_abs(), k + l);
+                // sum_j phi_row G phi_col = (alpha G_lo + beta G_hi) / 2, each from gc or gs.
+                let (use_s, alpha, beta) = match (rk, ck) {
+                    (Kind::Cos, Kind::Cos) => (false, 1.0, 1.0),
+                    (Kind::Sin, Kind::Sin) => (false, 1.0, -1.0),
+                    (Kind::Cos, Kind::Sin) => (true, -sgn(d), 1.0),
+                    (Kind::Sin, Kind::Cos) => (true, sgn(d), 1.0),
+                };
+                let g = if use_s { gs } else { gc };
+                let (glo, ghi) = (&g[lo * nn..(lo + 1) * nn], &g[hi * nn..(hi + 1) * nn]);
+                let f = 0.5 * wt * fac;
+                if f == 0.0 {
+                    continue;
+                }
+                for col in 0..n {
+                    for row in 0..n {
+                        let v = alpha * glo[col * n + row] + beta * ghi[col * n + row];
+                        if v != 0.0 {
+                            out[(rb * n + row, cb * n + col)] += f * v;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The highest harmonic (of `omega`) in the time-varying matrices and in the forcing of
+/// `model`, measured from 64 samples (harmonics below 1e-10 of the largest are ignored).
+/// `(p_matrices, p_forcing)`; 32 means "not band-limited below 32".
+pub fn bandwidth(model: &dyn Model, omega: f64) -> (usize, usize) {
+    const NP: usize = 64;
+    let n = model.ndof();
+    let basis = Basis::new(NP / 2 - 1, NP);
+    let highest = |spec: &[f64]| {
+        let max = spec.iter().cloned().fold(0.0, f64::max);
+        if max == 0.0 {
+            return 0;
+        }
+        (0..spec.len())
+            .rev()
+            .find(|&m| spec[m] > 1e-10 * max)
+            .unwrap_or(0)
+    };
+    let t = |j: usize| 2.0 * std::f64::consts::PI * j as f64 / (NP as f64 * omega);
+    // Forcing.
+    let mut spec_f = vec![0.0; NP / 2 + 1];
+    let mut f = vec![0.0; n * NP];
+    for j in 0..NP {
+        model.forcing(t(j), &mut f[j * n..(j + 1) * n]);
+    }
+    for (m, s) in spec_f.iter_mut().enumerate() {
+        for i in 0..n {
+            let (c, sn) = (0..NP).fold((0.0, 0.0), |(c, sn), j| {
+                (
+                    c + basis.c(m, j) * f[j * n + i],
+                    sn + basis.s(m, j) * f[j * n + i],
+                )
+            });
+            *s = f64::max(*s, (c * c + sn * sn).sqrt());
+        }
+    }
+    let pf = highest(&spec_f);
+    if model.is_time_invariant() {
+        return (0, pf);
+    }
+    let lti = model.time_invariant_part();
+    let mut spec_m = vec![0.0; NP / 2 + 1];
+    let (mut a, mut b) = (Mat::<f64>::zeros(n, n), Mat::<f64>::zeros(n, n));
+    let mut samples = vec![0.0; n * n * NP];
+    type Eval = fn(&dyn Model, f64, MatMut<'_, f64>);
+    let evals: [Eval; 4] = [
+        |m, t, o| m.mass(t, o),
+        |m, t, o| m.damping(t, o),
+        |m, t, o| m.gyroscopic(t, o),
+        |m, t, o| m.stiffness(t, o),
+    ];
+    for ev in evals {
+        for j in 0..NP {
+            ev(model, t(j), a.as_mut());
+            ev(lti.as_ref(), t(j), b.as_mut());
+            for c in 0..n {
+                for r in 0..n {
+                    samples[j * n * n + c * n + r] = a[(r, c)] - b[(r, c)];
+                }
+            }
+        }
+        for (m, s) in spec_m.iter_mut().enumerate() {
+            for e in 0..n * n {
+                let (c, sn) = (0..NP).fold((0.0, 0.0), |(c, sn), j| {
+                    let v = samples[j * n * n + e];
+                    (c + basis.c(m, j) * v, sn + basis.s(m, j) * v)
+                });
+                *s = f64::max(*s, (c * c + sn * sn).sqrt());
+            }
+        }
+    }
+    (highest(&spec_m), pf)
+}
+
+/// The harmonic-balance system of one model at one fundamental, with its workspaces.
+#[derive(Debug)]
+pub struct HbSystem {
+    pub basis: Basis,
+    n: usize,
+    model: Box<dyn Model>,
+    omega: f64,
+    time_varying: bool,
+    nonlinear: bool,
+    /// The linear part A(w), including the time-varying matrices.
+    a_lin: Mat<f64>,
+    /// P F(t).
+    f_hat: Vec<f64>,
+    // Workspaces.
+    m0: Mat<f64>,
+    d0: Mat<f64>,
+    k0: Mat<f64>,
+    tmp: Mat<f64>,
+    tmp2: Mat<f64>,
+    gc: Vec<f64>,
+    gs: Vec<f64>,
+    gc2: Vec<f64>,
+    gs2: Vec<f64>,
+    q_t: Vec<f64>,
+    qd_t: Vec<f64>,
+    f_t: Vec<f64>,
+}
+
+impl HbSystem {
+    /// The system of `model` at fundamental `omega` (rad/s) on `basis`.
+    pub fn new(basis: Basis, model: Box<dyn Model>, omega: f64) -> Self {
+        let n = model.ndof();
+        let nd = n * basis.blocks();
+        let ns = basis.samples;
+        let nm = (2 * basis.harmonics + 1) * n * n;
+        let mut s = HbSystem {
+            n,
+            time_varying: false,
+            nonlinear: false,
+            a_lin: Mat::zeros(nd, nd),
+            f_hat: vec![0.0; nd],
+            m0: Mat::zeros(n, n),
+            d0: Mat::zeros(n, n),
+            k0: Mat::zeros(n, n),
+            tmp: Mat::zeros(n, n),
+            tmp2: Mat::zeros(n, n),
+            gc: vec![0.0; nm],
+            gs: vec![0.0; nm],
+            gc2: vec![0.0; nm],
+            gs2: vec![0.0; nm],
+            q_t: vec![0.0; n * ns],
+            qd_t: vec![0.0; n * ns],
+            f_t: vec![0.0; n * ns],
+            basis,
+            model: model.clone_box(),
+            omega,
+        };
+        s.set_model(model, omega);
+        s
+    }
+
+    pub fn ndof(&self) -> usize {
+        self.n
+    }
+    /// Number of unknowns n (2H + 1).
+    pub fn size(&self) -> usize {
+        self.n * self.basis.blocks()
+    }
+    pub fn omega(&self) -> f64 {
+        self.omega
+    }
+    pub fn model(&self) -> &dyn Model {
+        self.model.as_ref()
+    }
+    /// P F(t), the projected forcing.
+    pub fn forcing(&self) -> &[f64] {
+        &self.f_hat
+    }
+    /// A(w), the linear part (time-varying matrices included).
+    pub fn linear_part(&self) -> MatRef<'_, f64> {
+        self.a_lin.as_ref()
+    }
+
+    #[inline]
+    fn t(&self, j: usize) -> f64 {
+        2.0 * std::f64::consts::PI * j as f64 / (self.basis.samples as f64 * self.omega)
+    }
+
+    /// Replaces the model and fundamental and reassembles `A(w)` and `P F`. Allocates only in
+    /// [`Model::time_invariant_part`] for a time-varying model.
+    pub fn set_model(&mut self, model: Box<dyn Model>, omega: f64) {
+        let n = self.n;
+        self.model = model;
+        self.omega = omega;
+        self.time_varying = !self.model.is_time_invariant();
+        self.nonlinear = !self.model.is_linear();
+        // Time-invariant part, directly.
+        {
+            let lti_box;
+            let lti: &dyn Model = if self.time_varying {
+                lti_box = self.model.time_invariant_part();
+                lti_box.as_ref()
+            } else {
+                self.model.as_ref()
+            };
+            lti.mass(0.0, self.m0.as_mut());
+            lti.damping(0.0, self.d0.as_mut());
+            lti.gyroscopic(0.0, self.tmp.as_mut());
+            self.d0 += &self.tmp;
+            lti.stiffness(0.0, self.k0.as_mut());
+            let a = &mut self.a_lin;
+            a.fill(0.0);
+            for r in 0..n {
+                for c in 0..n {
+                    a[(r, c)] = self.k0[(r, c)];
+                }
+            }
+            for k in 1..=self.basis.harmonics {
+                let kw = k as f64 * omega;
+                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+                for r in 0..n {
+                    for c in 0..n {
+                        let dk = self.k0[(r, c)] - kw * kw * self.m0[(r, c)];
+                        let wd = kw * self.d0[(r, c)];
+                        a[(ic + r, ic + c)] = dk;
+                        a[(is + r, is + c)] = dk;
+                        a[(ic + r, is + c)] = wd;
+                        a[(is + r, ic + c)] = -wd;
+                    }
+                }
+            }
+            // Time-varying remainders through AFT: dM q'', (dC + dG) q', dK q.
+            if self.time_varying {
+                type Eval = fn(&dyn Model, f64, MatMut<'_, f64>);
+                let terms: [(Eval, Eval, u32); 3] = [
+                    (|m, t, o| m.mass(t, o), |m, t, o| m.mass(t, o), 2),
+                    (|m, t, o| m.damping(t, o), |m, t, o| m.gyroscopic(t, o), 1),
+                    (|m, t, o| m.stiffness(t, o), |_, _, mut o| o.fill(0.0), 0),
+                ];
+                for (idx, (e1, e2, deriv)) in terms.into_iter().enumerate() {
+                    self.gc.fill(0.0);
+                    self.gs.fill(0.0);
+                    for j in 0..self.basis.samples {
+                        let t = self.t(j);
+                        e1(self.model.as_ref(), t, self.tmp.as_mut());
+                        if idx == 1 {
+                            e2(self.model.as_ref(), t, self.tmp2.as_mut());
+                            self.tmp += &self.tmp2;
+                        }
+                        let base = [&self.m0, &self.d0, &self.k0][idx];
+                        self.tmp -= base;
+                        self.basis
+                            .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
+                    }
+                    self.basis.add_galerkin(
+                        n,
+                        &self.gc,
+                        &self.gs,
+                        deriv,
+                        omega,
+                        1.0,
+                        self.a_lin.as_mut(),
+                    );
+                }
+            }
+        }
+        // Forcing.
+        for j in 0..self.basis.samples {
+            let t = self.t(j);
+            self.model.forcing(t, &mut self.f_t[j * n..(j + 1) * n]);
+        }
+        self.f_hat.fill(0.0);
+        self.basis.project_add(n, &self.f_t, 1.0, &mut self.f_hat);
+    }
+
+    /// `r = R(x)`.
+    pub fn residual(&mut self, x: &[f64], r: &mut [f64]) {
+        let nd = self.size();
+        for (i, ri) in r.iter_mut().enumerate().take(nd) {
+            let mut s = -self.f_hat[i];
+            for (j, xj) in x.iter().enumerate() {
+                s += self.a_lin[(i, j)] * xj;
+            }
+            *ri = s;
+        }
+        if self.nonlinear {
+            self.nonlinear_samples(x);
+            self.basis.project_add(self.n, &self.f_t, 1.0, r);
+        }
+    }
+
+    fn nonlinear_samples(&mut self, x: &[f64]) {
+        let n = self.n;
+        self.basis
+            .synthesize(n, self.omega, x, &mut self.q_t, &mut self.qd_t);
+        for j in 0..self.basis.samples {
+            let t = self.t(j);
+            let (a, b) = (j * n, (j + 1) * n);
+            self.model
+                .nonlinear_force(t, &self.q_t[a..b], &self.qd_t[a..b], &mut self.f_t[a..b]);
+        }
+    }
+
+    /// The DFT sums of `J = df_nl/dq` into (gc, gs) and of `J_d = df_nl/dq'` into (gc2, gs2)
+    /// along the solution `x`; `q_t`, `qd_t` must hold its samples.
+    fn jacobian_sums(&mut self) {
+        let n = self.n;
+        self.gc.fill(0.0);
+        self.gs.fill(0.0);
+        self.gc2.fill(0.0);
+        self.gs2.fill(0.0);
+        for j in 0..self.basis.samples {
+            let t = self.t(j);
+            let (a, b) = (j * n, (j + 1) * n);
+            self.model.nonlinear_jacobian(
+                t,
+                &self.q_t[a..b],
+                &self.qd_t[a..b],
+                self.tmp.as_mut(),
+                self.tmp2.as_mut(),
+            );
+            self.basis
+                .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
+            self.basis
+                .accumulate(j, self.tmp2.as_ref(), &mut self.gc2, &mut self.gs2);
+        }
+    }
+
+    /// `r = R(x)` and `jac = dR/dx` (exact: the derivative of the discrete residual).
+    pub fn residual_jacobian(&mut self, x: &[f64], r: &mut [f64], mut jac: MatMut<'_, f64>) {
+        jac.copy_from(&self.a_lin);
+        self.residual(x, r);
+        if self.nonlinear {
+            // `residual` left q(t_j), q'(t_j) of x in q_t, qd_t.
+            self.jacobian_sums();
+            let (n, w) = (self.n, self.omega);
+            self.basis
+                .add_galerkin(n, &self.gc, &self.gs, 0, w, 1.0, jac.rb_mut());
+            self.basis
+                .add_galerkin(n, &self.gc2, &self.gs2, 1, w, 1.0, jac.rb_mut());
+        }
+    }
+
+    /// The matrices of Hill's quadratic eigenvalue problem `(s^2 D2 + s D1 + J) u = 0` about the
+    /// periodic solution `x`, for a perturbation `e^{s t} u(t)` with `u` periodic: `D2 = P M Q`,
+    /// `D1 = 2 P M Q' + P (C + G + J_d) Q`.
+    pub fn hill_matrices(&mut self, x: &[f64], mut d1: MatMut<'_, f64>, mut d2: MatMut<'_, f64>) {
+        let (n, w) = (self.n, self.omega);
+        d1.fill(0.0);
+        d2.fill(0.0);
+        for b in 0..self.basis.blocks() {
+            for r in 0..n {
+                for c in 0..n {
+                    d2[(b * n + r, b * n + c)] = self.m0[(r, c)];
+                    d1[(b * n + r, b * n + c)] = self.d0[(r, c)];
+                }
+            }
+        }
+        for k in 1..=self.basis.harmonics {
+            let kw = k as f64 * w;
+            let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+            for r in 0..n {
+                for c in 0..n {
+                    // 2 M q': (cos row, sin col) = kw M, (sin row, cos col) = -kw M.
+                    d1[(ic + r, is + c)] += 2.0 * kw * self.m0[(r, c)];
+                    d1[(is + r, ic + c)] -= 2.0 * kw * self.m0[(r, c)];
+                }
+            }
+        }
+        if self.time_varying {
+            // dM into D2 and 2 dM Q' into D1.
+            self.gc.fill(0.0);
+            self.gs.fill(0.0);
+            self.gc2.fill(0.0);
+            self.gs2.fill(0.0);
+            for j in 0..self.basis.samples {
+                let t = self.t(j);
+                self.model.mass(t, self.tmp.as_mut());
+                self.tmp -= &self.m0;
+                self.basis
+                    .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
+                self.model.damping(t, self.tmp.as_mut());
+                self.model.gyroscopic(t, self.tmp2.as_mut());
+                self.tmp += &self.tmp2;
+                self.tmp -= &self.d0;
+                self.basis
+                    .accumulate(j, self.tmp.as_ref(), &mut self.gc2, &mut self.gs2);
+            }
+            self.basis
+                .add_galerkin(n, &self.gc, &self.gs, 0, w, 1.0, d2.rb_mut());
+            self.basis
+                .add_galerkin(n, &self.gc, &self.gs, 1, w, 2.0, d1.rb_mut());
+            self.basis
+                .add_galerkin(n, &self.gc2, &self.gs2, 0, w, 1.0, d1.rb_mut());
+        }
+        if self.nonlinear {
+            self.basis
+                .synthesize(n, w, x, &mut self.q_t, &mut self.qd_t);
+            self.jacobian_sums();
+            self.basis
+                .add_galerkin(n, &self.gc2, &self.gs2, 0, w, 1.0, d1.rb_mut());
+        }
+    }
+}
+
+/// `q(theta)` of coefficients `x` at phase `theta = w t` into `q` (n values).
+pub fn evaluate(n: usize, harmonics: usize, x: &[f64], theta: f64, q: &mut [f64]) {
+    q.copy_from_slice(&x[..n]);
+    for k in 1..=harmonics {
+        let (s, c) = (k as f64 * theta).sin_cos();
+        for i in 0..n {
+            q[i] += c * x[(2 * k - 1) * n + i] + s * x[2 * k * n + i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Galerkin blocks from product-to-sum equal the direct sums P G Q^(d), for a random
+    /// periodic G and every derivative order.
+    #[test]
+    fn galerkin_equals_direct_sums() {
+        let (n, h, ns, w) = (2, 3, 11, 1.7);
+        let basis = Basis::new(h, ns);
+        let g = |j: usize| {
+            let th = 2.0 * std::f64::consts::PI * j as f64 / ns as f64;
+            Mat::from_fn(n, n, |r, c| {
+                (1.0 + r as f64) * (th * (1 + c) as f64).cos() + 0.3 * (2.0 * th + r as f64).sin()
+            })
+        };
+        let nm = (2 * h + 1) * n * n;
+        let (mut gc, mut gs) = (vec![0.0; nm], vec![0.0; nm]);
+        for j in 0..ns {
+            basis.accumulate(j, g(j).as_ref(), &mut gc, &mut gs);
+        }
+        let nd = n * basis.blocks();
+        for deriv in 0..3u32 {
+            let mut fast = Mat::<f64>::zeros(nd, nd);
+            basis.add_galerkin(n, &gc, &gs, deriv, w, 1.0, fast.as_mut());
+            let mut direct = Mat::<f64>::zeros(nd, nd);
+            for cb in 0..basis.blocks() {
+                for col in 0..n {
+                    // Column: the samples of G(t) times the deriv-th derivative of e_col phi_cb.
+                    let mut f = vec![0.0; n * ns];
+                    for j in 0..ns {
+                        let d = match deriv {
+                            0 => basis.phi(cb, j),
+                            1 => w * basis.dphi(cb, j),
+                            _ => {
+                                let (_, l) = kind(cb);
+                                -(l as f64 * w).powi(2) * basis.phi(cb, j)
+                            }
+                        };
+                        let gj = g(j);
+                        for r in 0..n {
+                            f[j * n + r] = gj[(r, col)] * d;
+                        }
+                    }
+                    let mut r = vec![0.0; nd];
+                    basis.project_add(n, &f, 1.0, &mut r);
+                    for (i, v) in r.iter().enumerate() {
+                        direct[(i, cb * n + col)] = *v;
+                    }
+                }
+            }
+            let err = (&fast - &direct).norm_max();
+            assert!(
+                err < 1e-13 * direct.norm_max().max(1.0),
+                "deriv {deriv}: {err}"
+            );
+        }
+    }
+}

@@ -1,0 +1,402 @@
+//! Pseudo-arc-length continuation of harmonic-balance solutions in one parameter (rotor speed or
+//! a base-excitation frequency).
+//!
+//! Unknowns `y = (x / s_x, lambda / s_l)`, scaled by the largest coefficient of the starting
+//! solution (`s_x`) and by the parameter range (`s_l`), so that the arc length weighs amplitude
+//! and parameter alike. From a converged point with unit tangent `t`:
+//!
+//! - predictor `y_p = y + ds t`;
+//! - corrector: Newton on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` (bordered Jacobian
+//!   `[[J s_x, R_lambda s_l] / s_R; t]`; `R_lambda` by a central difference in lambda, the
+//!   x-Jacobian exact);
+//! - new tangent from `[[J s_x, R_lambda s_l]; t_old] t = [0; 1]`, normalised (this keeps the
+//!   direction through turning points, where the lambda component of t changes sign);
+//! - adaptive step: grow by 1.5 after a corrector that needed <= 3 iterations, halve on a
+//!   failed corrector or a tangent that turned by more than ~25 degrees; below `min_step` the
+//!   continuation is stuck and says where.
+//!
+//! A Newton iteration at a fixed parameter allocates nothing; moving the parameter rebuilds the
+//! model (`at_speed`, or a config `build` with the new excitation frequency) once per corrector
+//! iteration.
+
+use super::aft::HbSystem;
+use super::fundamental::{self, Fundamental};
+use super::linsolve::{Lu, LuKind};
+use super::newton::{norm, residual_scale, Newton};
+use super::{ContinuationParams, NewtonParams};
+use faer::Mat;
+use whirl_core::{Error, Excitation, Model, ModelConfig, Result};
+
+/// How the model depends on the continuation parameter (SI: rad/s).
+pub trait ParameterFamily {
+    /// The model at parameter `value`.
+    fn at(&self, value: f64) -> Result<Box<dyn Model>>;
+    /// What the parameter is, for messages (`speed`, `excitations[0] frequency`).
+    fn describe(&self) -> String;
+}
+
+/// The rotor speed: [`Model::at_speed`] (unbalance and speed-locked excitations follow).
+pub struct SpeedFamily<'a>(pub &'a dyn Model);
+
+impl ParameterFamily for SpeedFamily<'_> {
+    fn at(&self, value: f64) -> Result<Box<dyn Model>> {
+        Ok(self.0.at_speed(value))
+    }
+    fn describe(&self) -> String {
+        "speed".into()
+    }
+}
+
+/// The frequency of excitation `index`: the model rebuilt from `config` with that excitation
+/// moved to the new frequency ([`Excitation::with_frequency`]), at rotor speed `speed`.
+pub struct ExcitationFrequencyFamily<'a> {
+    pub config: &'a dyn ModelConfig,
+    pub excitations: &'a [Box<dyn Excitation>],
+    pub index: usize,
+    /// rad/s.
+    pub speed: f64,
+}
+
+impl ParameterFamily for ExcitationFrequencyFamily<'_> {
+    fn at(&self, value: f64) -> Result<Box<dyn Model>> {
+        let mut exc = self.excitations.to_vec();
+        exc[self.index] = self.excitations[self.index]
+            .with_frequency(value)
+            .ok_or_else(|| {
+                Error::not_applicable(
+                    "harmonic_balance",
+                    format!("excitations[{}] cannot change its frequency", self.index),
+                )
+            })?;
+        let m = self.config.build(&exc)?;
+        Ok(if m.speed() == self.speed {
+            m
+        } else {
+            m.at_speed(self.speed)
+        })
+    }
+    fn describe(&self) -> String {
+        format!("excitations[{}] frequency", self.index)
+    }
+}
+
+/// A converged point of the branch.
+#[derive(Clone, Debug)]
+pub struct BranchPoint {
+    /// rad/s.
+    pub parameter: f64,
+    pub fundamental: f64,
+    pub x: Vec<f64>,
+    pub iterations: usize,
+    /// d lambda / ds of the unit tangent (scaled): its sign changes at a turning point.
+    pub tangent_parameter: f64,
+}
+
+/// The branch and how it ended.
+#[derive(Clone, Debug)]
+pub struct Branch {
+    pub points: Vec<BranchPoint>,
+    /// Indices `i` with a turning point between points `i - 1` and `i`.
+    pub turning_points: Vec<usize>,
+    /// False when `max_points` ran out before `stop`.
+    pub complete: bool,
+    pub notes: Vec<String>,
+}
+
+/// The HB system that follows the parameter.
+pub struct Tracker<'a> {
+    pub family: &'a dyn ParameterFamily,
+    pub reference: Fundamental,
+    pub sys: HbSystem,
+    pub lambda: f64,
+}
+
+impl Tracker<'_> {
+    /// Moves the system to parameter `lambda` (rebuilding the model) unless it is there.
+    pub fn set(&mut self, lambda: f64) -> Result<()> {
+        if lambda == self.lambda {
+            return Ok(());
+        }
+        let m = self.family.at(lambda)?;
+        let f =
+            fundamental::locked_fundamental(&fundamental::sources(m.as_ref())?, &self.reference)?;
+        self.sys.set_model(m, f.omega);
+        self.lambda = lambda;
+        Ok(())
+    }
+}
+
+struct Work {
+    r: Vec<f64>,
+    rp: Vec<f64>,
+    jac: Mat<f64>,
+    ext: Mat<f64>,
+    rhs: Vec<f64>,
+    lu: Lu,
+}
+
+/// Fills `w.ext` with the scaled bordered Jacobian at (x, lambda) with last row `t`, and `w.r`
+/// with R(x, lambda) (unscaled). Leaves the tracker at lambda.
+fn bordered(
+    tr: &mut Tracker<'_>,
+    w: &mut Work,
+    x: &[f64],
+    lambda: f64,
+    t: &[f64],
+    sx: f64,
+    sl: f64,
+    sr: f64,
+) -> Result<()> {
+    let nd = x.len();
+    // R_lambda by a central difference.
+    let h = 1e-6 * lambda.abs().max(1e-3 * sl);
+    tr.set(lambda + h)?;
+    tr.sys.residual(x, &mut w.rp);
+    tr.set(lambda - h)?;
+    tr.sys.residual(x, &mut w.r);
+    for i in 0..nd {
+        w.ext[(i, nd)] = (w.rp[i] - w.r[i]) / (2.0 * h) * sl / sr;
+    }
+    tr.set(lambda)?;
+    tr.sys.residual_jacobian(x, &mut w.r, w.jac.as_mut());
+    for j in 0..nd {
+        for i in 0..nd {
+            w.ext[(i, j)] = w.jac[(i, j)] * sx / sr;
+        }
+    }
+    for (j, tj) in t.iter().enumerate() {
+        w.ext[(nd, j)] = *tj;
+    }
+    Ok(())
+}
+
+/// The unit tangent at (x, lambda) continuing the direction `t_old`, into `t`.
+#[allow(clippy::too_many_arguments)]
+fn tangent(
+    tr: &mut Tracker<'_>,
+    w: &mut Work,
+    x: &[f64],
+    lambda: f64,
+    t_old: &[f64],
+    t: &mut [f64],
+    sx: f64,
+    sl: f64,
+    sr: f64,
+) -> Result<()> {
+    let nd = x.len();
+    bordered(tr, w, x, lambda, t_old, sx, sl, sr)?;
+    w.rhs.fill(0.0);
+    w.rhs[nd] = 1.0;
+    if !w.lu.solve_in_place(w.ext.as_mut(), &mut w.rhs) {
+        return Err(Error::numerical(
+            "harmonic_balance continuation",
+            format!("singular bordered Jacobian at parameter {lambda:.6e} (a branch point?)"),
+        ));
+    }
+    let nrm = norm(&w.rhs);
+    for (ti, zi) in t.iter_mut().zip(&w.rhs) {
+        *ti = zi / nrm;
+    }
+    Ok(())
+}
+
+/// Continues from the converged solution `x0` at `start` towards `stop` (rad/s).
+/// `describe(lambda)` formats a parameter value for messages.
+pub fn continue_branch(
+    tr: &mut Tracker<'_>,
+    x0: Vec<f64>,
+    start: f64,
+    stop: f64,
+    params: &ContinuationParams,
+    newton: &NewtonParams,
+    to_user: &dyn Fn(f64) -> f64,
+    lu: LuKind,
+) -> Result<Branch> {
+    let nd = x0.len();
+    let dir = (stop - start).signum();
+    let sl = (stop - start).abs();
+    let sx = x0.iter().fold(0.0, |m: f64, v| m.max(v.abs())).max(1e-300);
+    tr.set(start)?;
+    let sr = residual_scale(&tr.sys, &x0);
+    let unit = |user_step: f64| params.parameter.to_si(user_step) / sl;
+    let (mut ds, ds_min, ds_max) = (
+        unit(params.step),
+        unit(params.min_step()),
+        unit(params.max_step()),
+    );
+    let mut w = Work {
+        r: vec![0.0; nd],
+        rp: vec![0.0; nd],
+        jac: Mat::zeros(nd, nd),
+        ext: Mat::zeros(nd + 1, nd + 1),
+        rhs: vec![0.0; nd + 1],
+        lu: Lu::new(nd + 1, lu),
+    };
+    let mut t = vec![0.0; nd + 1];
+    let mut t_old = vec![0.0; nd + 1];
+    t_old[nd] = dir;
+    let mut x = x0;
+    let mut lambda = start;
+    tangent(tr, &mut w, &x, lambda, &t_old.clone(), &mut t, sx, sl, sr)?;
+    let mut branch = Branch {
+        points: vec![BranchPoint {
+            parameter: start,
+            fundamental: tr.sys.omega(),
+            x: x.clone(),
+            iterations: 0,
+            tangent_parameter: t[nd],
+        }],
+        turning_points: Vec::new(),
+        complete: false,
+        notes: Vec::new(),
+    };
+    let mut y_pred = vec![0.0; nd + 1];
+    let mut xc = vec![0.0; nd];
+    let mut t_new = vec![0.0; nd + 1];
+    let mut last_error = String::new();
+    while branch.points.len() < params.max_points {
+        for i in 0..nd {
+            y_pred[i] = x[i] / sx + ds * t[i];
+        }
+        y_pred[nd] = lambda / sl + ds * t[nd];
+        // Corrector.
+        xc.iter_mut().zip(&y_pred).for_each(|(a, b)| *a = b * sx);
+        let mut lc = y_pred[nd] * sl;
+        let mut converged = None;
+        for it in 0..=params.corrector_iterations {
+            if let Err(e) = bordered(tr, &mut w, &xc, lc, &t, sx, sl, sr) {
+                last_error = e.to_string();
+                break;
+            }
+            let rel = norm(&w.r) / sr;
+            if !rel.is_finite() {
+                last_error = "non-finite residual".into();
+                break;
+            }
+            if rel <= newton.tolerance {
+                converged = Some(it);
+                break;
+            }
+            if it == params.corrector_iterations {
+                last_error = format!(
+                    "corrector did not converge in {it} iterations (relative residual {rel:.3e})"
+                );
+                break;
+            }
+            for i in 0..nd {
+                w.rhs[i] = -w.r[i] / sr;
+            }
+            let arc: f64 = (0..nd)
+                .map(|i| t[i] * (xc[i] / sx - y_pred[i]))
+                .sum::<f64>()
+                + t[nd] * (lc / sl - y_pred[nd]);
+            w.rhs[nd] = -arc;
+            if !w.lu.solve_in_place(w.ext.as_mut(), &mut w.rhs) {
+                last_error = format!("singular bordered Jacobian (relative residual {rel:.3e})");
+                break;
+            }
+            for i in 0..nd {
+                xc[i] += w.rhs[i] * sx;
+            }
+            lc += w.rhs[nd] * sl;
+        }
+        let accepted = match converged {
+            Some(it) => {
+                tangent(tr, &mut w, &xc, lc, &t, &mut t_new, sx, sl, sr)?;
+                let cos: f64 = t.iter().zip(&t_new).map(|(a, b)| a * b).sum();
+                if cos < 0.9 && ds > ds_min {
+                    last_error = format!("the tangent turned too fast (cos {cos:.3})");
+                    None
+                } else {
+                    Some(it)
+                }
+            }
+            None => None,
+        };
+        let Some(it) = accepted else {
+            ds *= 0.5;
+            if ds < ds_min {
+                let p = branch.points.last().map_or(start, |p| p.parameter);
+                return Err(Error::numerical(
+                    "harmonic_balance continuation",
+                    format!(
+                        "stuck at {} = {:.6} after {} points: no step down to min_step {} \
+                         converged ({last_error}); lower min_step, raise corrector_iterations or \
+                         harmonics",
+                        tr.family.describe(),
+                        to_user(p),
+                        branch.points.len(),
+                        params.min_step()
+                    ),
+                ));
+            }
+            continue;
+        };
+        if it <= 3 {
+            ds = (ds * 1.5).min(ds_max);
+        }
+        let prev_lambda = lambda;
+        let prev_x = std::mem::replace(&mut x, xc.clone());
+        lambda = lc;
+        if t_new[nd] * t[nd] < 0.0 {
+            branch.turning_points.push(branch.points.len());
+        }
+        t.copy_from_slice(&t_new);
+        // Past the end: land exactly on `stop` by a Newton solve from the interpolation.
+        if dir * (lambda - stop) >= 0.0 {
+            let a = (stop - prev_lambda) / (lambda - prev_lambda);
+            let mut xs: Vec<f64> = prev_x
+                .iter()
+                .zip(&x)
+                .map(|(p, q)| p + a * (q - p))
+                .collect();
+            tr.set(stop)?;
+            let mut nw = Newton::new(nd, lu);
+            match nw.solve(&mut tr.sys, &mut xs, newton, "harmonic_balance") {
+                Ok(st) => branch.points.push(BranchPoint {
+                    parameter: stop,
+                    fundamental: tr.sys.omega(),
+                    x: xs,
+                    iterations: st.iterations,
+                    tangent_parameter: t[nd],
+                }),
+                Err(_) => branch.points.push(BranchPoint {
+                    parameter: lambda,
+                    fundamental: {
+                        tr.set(lambda)?;
+                        tr.sys.omega()
+                    },
+                    x: x.clone(),
+                    iterations: it,
+                    tangent_parameter: t[nd],
+                }),
+            }
+            branch.complete = true;
+            return Ok(branch);
+        }
+        tr.set(lambda)?;
+        branch.points.push(BranchPoint {
+            parameter: lambda,
+            fundamental: tr.sys.omega(),
+            x: x.clone(),
+            iterations: it,
+            tangent_parameter: t[nd],
+        });
+        if dir * (lambda - start) < -0.01 * sl {
+            branch.notes.push(format!(
+                "the branch turned back and left the range through start at {} = {:.6}",
+                tr.family.describe(),
+                to_user(lambda)
+            ));
+            branch.complete = true;
+            return Ok(branch);
+        }
+    }
+    branch.notes.push(format!(
+        "stopped after max_points = {} points at {} = {:.6}, before stop",
+        params.max_points,
+        tr.family.describe(),
+        to_user(lambda)
+    ));
+    Ok(branch)
+}

@@ -1,0 +1,768 @@
+//! Harmonic balance (HB) for any [`Model`] whose forcing and time-varying matrices are periodic:
+//! steady-state periodic solutions, their continuation in a parameter, and their stability.
+//!
+//! # The method
+//!
+//! The periodic solution with fundamental `w` is sought as the truncated Fourier series
+//!
+//! ```text
+//! q(t) = c_0 + sum_{k=1..H} a_k cos(k w t) + b_k sin(k w t)
+//! ```
+//!
+//! and the equation of motion `M q'' + (C + G) q' + K q + f_nl(q, q', t) = F(t)` is projected on
+//! the same 2H + 1 functions (Galerkin). Linear time-invariant terms are assembled directly in the
+//! frequency domain; forcing, time-varying matrices (base rotation: D_b(t), K_b(t)) and nonlinear
+//! forces by alternating frequency-time (AFT): inverse DFT to N samples over one period,
+//! evaluate the model, DFT back. The Jacobian is exact, through the same path from the model's
+//! Jacobians ([`aft`]). Newton solves a point ([`newton`]); pseudo-arc-length continuation
+//! follows a branch through turning points ([`continuation`]); Hill's method gives the Floquet
+//! exponents and the stability of each point ([`stability`]).
+//!
+//! - The fundamental is given (`fundamental_hz`) or is the common divisor of the excitation
+//!   frequencies ([`fundamental`]): spin 870 rpm with base 290 rpm gives 290 rpm.
+//!   Incommensurate frequencies are rejected, naming them.
+//! - Samples: by default the smallest N that is alias-free: `N >= 4H + 1` for a (cubic)
+//!   nonlinear model, `N > 2H + p` for time-varying matrices with harmonics up to p (measured),
+//!   `N > H + p_F` for forcing with harmonics up to p_F.
+//! - H = 1 on a linear time-invariant model is exactly the linear steady-state harmonic
+//!   response of `whirl_core::analysis::harmonic`.
+//!
+//! # Entry points
+//!
+//! [`solve`] (one point at the model's own parameters), [`run`] (a point or a continuation, as
+//! [`HarmonicBalanceParams`] says), and [`HbSolution::csv`] / [`HbSolution::harmonics_csv`] for
+//! the `<name>.csv` and `<name>_harmonics.csv` outputs.
+
+pub mod aft;
+pub mod continuation;
+pub mod fundamental;
+pub mod linsolve;
+pub mod newton;
+pub mod stability;
+
+use aft::{Basis, HbSystem};
+use continuation::{ExcitationFrequencyFamily, ParameterFamily, SpeedFamily, Tracker};
+use linsolve::LuKind;
+use serde::{Deserialize, Serialize};
+use whirl_core::{units, Error, Excitation, Model, ModelConfig, OrbitPoint, Result};
+
+/// Newton settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonParams {
+    /// Converged when `||R|| <= tolerance ||P F||`.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for NewtonParams {
+    fn default() -> Self {
+        NewtonParams {
+            tolerance: 1e-10,
+            max_iterations: 30,
+        }
+    }
+}
+
+/// The continuation parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContinuationParameter {
+    /// The frequency of a base excitation (`excitation` index); range in Hz.
+    ExcitationFrequency,
+    /// The rotor speed (unbalance and `frequency_ratio` excitations follow); range in rpm.
+    Speed,
+}
+
+impl ContinuationParameter {
+    /// A value in config units (Hz or rpm) to rad/s.
+    pub fn to_si(self, v: f64) -> f64 {
+        match self {
+            ContinuationParameter::ExcitationFrequency => units::hz_to_rad_s(v),
+            ContinuationParameter::Speed => units::rpm_to_rad_s(v),
+        }
+    }
+    /// rad/s to config units.
+    pub fn to_user(self, v: f64) -> f64 {
+        match self {
+            ContinuationParameter::ExcitationFrequency => units::rad_s_to_hz(v),
+            ContinuationParameter::Speed => units::rad_s_to_rpm(v),
+        }
+    }
+    /// The CSV column name.
+    pub fn column(self) -> &'static str {
+        match self {
+            ContinuationParameter::ExcitationFrequency => "frequency_hz",
+            ContinuationParameter::Speed => "speed_rpm",
+        }
+    }
+}
+
+fn default_max_points() -> usize {
+    2000
+}
+fn default_corrector_iterations() -> usize {
+    10
+}
+
+/// `continuation = { ... }` of a `harmonic_balance` analysis: pseudo-arc-length continuation.
+///
+/// Steps are arc lengths in the scaled space (coefficients / their largest starting value,
+/// parameter / range), given in parameter units: away from resonances one step moves the
+/// parameter by about `step`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuationParams {
+    pub parameter: ContinuationParameter,
+    /// The excitation whose frequency is the parameter (index into `[[excitations]]`).
+    #[serde(default)]
+    pub excitation: usize,
+    /// Hz (excitation_frequency) or rpm (speed).
+    pub start: f64,
+    /// Hz or rpm; below `start` to continue downwards.
+    pub stop: f64,
+    /// Initial step (Hz or rpm).
+    pub step: f64,
+    /// Default step / 1000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_step: Option<f64>,
+    /// Default 10 step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
+    /// Default 2000.
+    #[serde(default = "default_max_points")]
+    pub max_points: usize,
+    /// Newton iterations of one corrector before the step is halved; default 10.
+    #[serde(default = "default_corrector_iterations")]
+    pub corrector_iterations: usize,
+}
+
+impl ContinuationParams {
+    pub fn min_step(&self) -> f64 {
+        self.min_step.unwrap_or(self.step / 1000.0)
+    }
+    pub fn max_step(&self) -> f64 {
+        self.max_step.unwrap_or(self.step * 10.0)
+    }
+}
+
+fn default_max_denominator() -> u32 {
+    16
+}
+fn default_true() -> bool {
+    true
+}
+fn default_tolerance() -> f64 {
+    NewtonParams::default().tolerance
+}
+fn default_iterations() -> usize {
+    NewtonParams::default().max_iterations
+}
+
+/// The parameters of a `harmonic_balance` analysis (a `[[analyses]]` entry).
+///
+/// ```toml
+/// [[analyses]]
+/// name = "fold"
+/// type = "harmonic_balance"
+/// harmonics = 5
+/// samples = 32                # optional; default the alias-free minimum
+/// continuation = { parameter = "excitation_frequency", excitation = 0, start = 25.0, stop = 40.0, step = 0.1 }
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HarmonicBalanceParams {
+    /// H >= 1, the highest harmonic of the fundamental.
+    pub harmonics: usize,
+    /// N, AFT samples per period; default the alias-free minimum (see the module doc).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<usize>,
+    /// The fundamental (Hz); default the common divisor of the excitation frequencies.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fundamental_hz: Option<f64>,
+    /// Largest denominator q of a frequency ratio p/q still called commensurate; default 16.
+    #[serde(default = "default_max_denominator")]
+    pub max_denominator: u32,
+    /// Newton: converged when `||R|| <= newton_tolerance ||P F||`; default 1e-10.
+    #[serde(default = "default_tolerance")]
+    pub newton_tolerance: f64,
+    /// Default 30.
+    #[serde(default = "default_iterations")]
+    pub newton_iterations: usize,
+    /// Hill's-method stability of each point; default true.
+    #[serde(default = "default_true")]
+    pub stability: bool,
+    /// A continuation; a single point at the model's own parameters when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuation: Option<ContinuationParams>,
+}
+
+impl HarmonicBalanceParams {
+    /// `harmonics = H`, everything else default (a single point).
+    pub fn new(harmonics: usize) -> Self {
+        HarmonicBalanceParams {
+            harmonics,
+            samples: None,
+            fundamental_hz: None,
+            max_denominator: default_max_denominator(),
+            newton_tolerance: default_tolerance(),
+            newton_iterations: default_iterations(),
+            stability: true,
+            continuation: None,
+        }
+    }
+
+    pub fn newton(&self) -> NewtonParams {
+        NewtonParams {
+            tolerance: self.newton_tolerance,
+            max_iterations: self.newton_iterations,
+        }
+    }
+
+    /// Checks every field; errors name the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.harmonics == 0 {
+            return Err(Error::invalid(
+                "harmonics",
+                "must be >= 1 (H = 0 is only the static solution)",
+            ));
+        }
+        if self.harmonics > 200 {
+            return Err(Error::invalid(
+                "harmonics",
+                format!("{} is too many (at most 200)", self.harmonics),
+            ));
+        }
+        if let Some(n) = self.samples {
+            if n < 2 * self.harmonics + 1 {
+                return Err(Error::invalid(
+                    "samples",
+                    format!(
+                        "{n} samples cannot resolve H = {} harmonics: at least 2H + 1 = {} are needed",
+                        self.harmonics,
+                        2 * self.harmonics + 1
+                    ),
+                ));
+            }
+        }
+        if let Some(f) = self.fundamental_hz {
+            whirl_core::error::require_positive("fundamental_hz", f)?;
+        }
+        if self.max_denominator == 0 {
+            return Err(Error::invalid("max_denominator", "must be >= 1"));
+        }
+        whirl_core::error::require_positive("newton_tolerance", self.newton_tolerance)?;
+        if self.newton_iterations == 0 {
+            return Err(Error::invalid("newton_iterations", "must be >= 1"));
+        }
+        if let Some(c) = &self.continuation {
+            let f = |s: &str| format!("continuation.{s}");
+            whirl_core::error::require_finite(&f("start"), &[c.start])?;
+            whirl_core::error::require_finite(&f("stop"), &[c.stop])?;
+            if c.parameter == ContinuationParameter::ExcitationFrequency {
+                whirl_core::error::require_positive(&f("start"), c.start)?;
+                whirl_core::error::require_positive(&f("stop"), c.stop)?;
+            }
+            if c.start == c.stop {
+                return Err(Error::invalid(f("stop"), "must differ from start"));
+            }
+            whirl_core::error::require_positive(&f("step"), c.step)?;
+            whirl_core::error::require_positive(&f("min_step"), c.min_step())?;
+            whirl_core::error::require_positive(&f("max_step"), c.max_step())?;
+            if c.min_step() > c.step || c.step > c.max_step() {
+                return Err(Error::invalid(
+                    f("step"),
+                    format!(
+                        "need min_step <= step <= max_step, got {} <= {} <= {}",
+                        c.min_step(),
+                        c.step,
+                        c.max_step()
+                    ),
+                ));
+            }
+            if c.max_points < 2 {
+                return Err(Error::invalid(f("max_points"), "must be >= 2"));
+            }
+            if c.corrector_iterations == 0 {
+                return Err(Error::invalid(f("corrector_iterations"), "must be >= 1"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One solution: a continuation point or the single point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HbPoint {
+    /// The parameter (rad/s: speed or excitation frequency; the speed for a single point).
+    pub parameter: f64,
+    /// The fundamental w (rad/s).
+    pub fundamental: f64,
+    /// `[c_0; a_1; b_1; ...; a_H; b_H]`, n per block (m, rad).
+    pub coefficients: Vec<f64>,
+    /// max over the period of |q_i(t)| per DOF.
+    pub dof_amplitude: Vec<f64>,
+    /// max over the period of sqrt(x^2 + y^2) per orbit point (disk, bearings).
+    pub orbit_amplitude: Vec<f64>,
+    /// `harmonic_amplitude[i][k] = sqrt(a_k^2 + b_k^2)` of DOF i (k = 0: |c_0|).
+    pub harmonic_amplitude: Vec<Vec<f64>>,
+    /// Hill's method; `None` when stability was not asked for.
+    pub stable: Option<bool>,
+    /// `exp(max Re(s) T)`, the largest |Floquet multiplier|.
+    pub leading_multiplier: Option<f64>,
+    pub newton_iterations: usize,
+}
+
+impl HbPoint {
+    /// q(t) at time `t` (s) into `q`.
+    pub fn response(&self, t: f64, q: &mut [f64]) {
+        let h = self.harmonic_amplitude.first().map_or(0, |v| v.len() - 1);
+        aft::evaluate(q.len(), h, &self.coefficients, self.fundamental * t, q);
+    }
+}
+
+/// The result of a `harmonic_balance` analysis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HbSolution {
+    /// `None` for a single point.
+    pub parameter: Option<ContinuationParameter>,
+    pub harmonics: usize,
+    pub samples: usize,
+    pub dof_names: Vec<String>,
+    pub orbit_points: Vec<String>,
+    /// The periodic sources and their multiples of the fundamental (at the first point).
+    pub sources: Vec<(String, u32)>,
+    pub points: Vec<HbPoint>,
+    /// Indices i with a turning point (fold) between points i - 1 and i.
+    pub turning_points: Vec<usize>,
+    /// False when a continuation ran out of `max_points`.
+    pub complete: bool,
+    pub notes: Vec<String>,
+}
+
+/// A CSV table: header and rows, already formatted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Csv {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl std::fmt::Display for Csv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "{}", self.header.join(","))?;
+        for r in &self.rows {
+            writeln!(f, "{}", r.join(","))?;
+        }
+        Ok(())
+    }
+}
+
+fn num(v: f64) -> String {
+    format!("{v:.12e}")
+}
+
+impl HbSolution {
+    fn param_column(&self) -> (&'static str, ContinuationParameter) {
+        let p = self.parameter.unwrap_or(ContinuationParameter::Speed);
+        (p.column(), p)
+    }
+
+    /// The two DOFs whose harmonics are reported: those named `x` and `y`, else the first two.
+    fn xy(&self) -> Vec<usize> {
+        let find = |s: &str| self.dof_names.iter().position(|d| d == s);
+        match (find("x"), find("y")) {
+            (Some(a), Some(b)) => vec![a, b],
+            _ => (0..self.dof_names.len().min(2)).collect(),
+        }
+    }
+
+    /// `<name>.csv`: parameter (`frequency_hz` or `speed_rpm`), `amp_<dof>` per DOF,
+    /// `amax_<point>` per orbit point, `<x>_h<k>` and `<y>_h<k>` (k = 0..H), `stable` (1/0,
+    /// empty if not computed), `leading_multiplier`.
+    pub fn csv(&self) -> Csv {
+        let (col, p) = self.param_column();
+        let mut header = vec![col.to_string()];
+        header.extend(self.dof_names.iter().map(|d| format!("amp_{d}")));
+        header.extend(self.orbit_points.iter().map(|d| format!("amax_{d}")));
+        for &i in &self.xy() {
+            header.extend((0..=self.harmonics).map(|k| format!("{}_h{k}", self.dof_names[i])));
+        }
+        header.push("stable".into());
+        header.push("leading_multiplier".into());
+        let rows = self
+            .points
+            .iter()
+            .map(|pt| {
+                let mut r = vec![num(p.to_user(pt.parameter))];
+                r.extend(pt.dof_amplitude.iter().map(|v| num(*v)));
+                r.extend(pt.orbit_amplitude.iter().map(|v| num(*v)));
+                for &i in &self.xy() {
+                    r.extend(pt.harmonic_amplitude[i].iter().map(|v| num(*v)));
+                }
+                r.push(pt.stable.map_or(String::new(), |s| (s as u8).to_string()));
+                r.push(pt.leading_multiplier.map_or(String::new(), num));
+                r
+            })
+            .collect();
+        Csv { header, rows }
+    }
+
+    /// `<name>_harmonics.csv`: parameter, `fundamental_hz`, then per DOF `<dof>_c0`, `<dof>_a1`,
+    /// `<dof>_b1`, ..., `<dof>_bH` (the raw coefficients, m or rad).
+    pub fn harmonics_csv(&self) -> Csv {
+        let (col, p) = self.param_column();
+        let n = self.dof_names.len();
+        let mut header = vec![col.to_string(), "fundamental_hz".to_string()];
+        for d in &self.dof_names {
+            header.push(format!("{d}_c0"));
+            for k in 1..=self.harmonics {
+                header.push(format!("{d}_a{k}"));
+                header.push(format!("{d}_b{k}"));
+            }
+        }
+        let rows = self
+            .points
+            .iter()
+            .map(|pt| {
+                let mut r = vec![
+                    num(p.to_user(pt.parameter)),
+                    num(units::rad_s_to_hz(pt.fundamental)),
+                ];
+                for i in 0..n {
+                    for b in 0..2 * self.harmonics + 1 {
+                        r.push(num(pt.coefficients[b * n + i]));
+                    }
+                }
+                r
+            })
+            .collect();
+        Csv { header, rows }
+    }
+}
+
+/// max over one period of `f(theta)`: sampled, then refined by golden section around the best
+/// sample (to ~1e-12 relative in theta).
+fn max_over_period(samples: usize, f: impl Fn(f64) -> f64) -> f64 {
+    let tau = 2.0 * std::f64::consts::PI;
+    let dt = tau / samples as f64;
+    let (mut best, mut arg) = (f64::NEG_INFINITY, 0.0);
+    for j in 0..samples {
+        let th = j as f64 * dt;
+        let v = f(th);
+        if v > best {
+            best = v;
+            arg = th;
+        }
+    }
+    let (mut a, mut b) = (arg - dt, arg + dt);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..60 {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    best.max(fc).max(fd)
+}
+
+/// Amplitudes of a solution (see [`HbPoint`]).
+fn make_point(
+    n: usize,
+    h: usize,
+    orbit: &[OrbitPoint],
+    parameter: f64,
+    fundamental: f64,
+    x: Vec<f64>,
+    iterations: usize,
+) -> HbPoint {
+    let ns = (16 * h + 1).max(64);
+    let dot = |row: &[f64], q: &[f64]| row.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
+    let eval = |th: f64| {
+        let mut q = vec![0.0; n];
+        aft::evaluate(n, h, &x, th, &mut q);
+        q
+    };
+    let dof_amplitude = (0..n)
+        .map(|i| max_over_period(ns, |th| eval(th)[i].abs()))
+        .collect();
+    let orbit_amplitude = orbit
+        .iter()
+        .map(|p| {
+            max_over_period(ns, |th| {
+                let q = eval(th);
+                dot(&p.x_row, &q).hypot(dot(&p.y_row, &q))
+            })
+        })
+        .collect();
+    let harmonic_amplitude = (0..n)
+        .map(|i| {
+            (0..=h)
+                .map(|k| {
+                    if k == 0 {
+                        x[i].abs()
+                    } else {
+                        x[(2 * k - 1) * n + i].hypot(x[2 * k * n + i])
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    HbPoint {
+        parameter,
+        fundamental,
+        coefficients: x,
+        dof_amplitude,
+        orbit_amplitude,
+        harmonic_amplitude,
+        stable: None,
+        leading_multiplier: None,
+        newton_iterations: iterations,
+    }
+}
+
+/// The alias-free sample count (see the module doc) for `model` at fundamental `omega`.
+pub fn default_samples(model: &dyn Model, harmonics: usize, omega: f64) -> usize {
+    let (pm, pf) = aft::bandwidth(model, omega);
+    let mut n = 2 * harmonics + 1;
+    if !model.is_linear() {
+        n = n.max(4 * harmonics + 1);
+    }
+    if pm > 0 {
+        n = n.max(2 * harmonics + pm + 1);
+    }
+    n.max(harmonics + pf + 1)
+}
+
+/// Checks H against the excitation multiples and sets up the discretization.
+fn setup(
+    model: &dyn Model,
+    params: &HarmonicBalanceParams,
+) -> Result<(fundamental::Fundamental, Basis)> {
+    params.validate()?;
+    let f = fundamental::fundamental(
+        &fundamental::sources(model)?,
+        params.fundamental_hz.map(units::hz_to_rad_s),
+        params.max_denominator,
+    )?;
+    if let Some((s, &m)) = f
+        .sources
+        .iter()
+        .zip(&f.multiples)
+        .find(|(_, &m)| m as usize > params.harmonics)
+    {
+        return Err(Error::invalid(
+            "harmonics",
+            format!(
+                "H = {} is below the harmonic {m} at which {} ({:.6} Hz) excites, with fundamental \
+                 {:.6} Hz: raise harmonics to at least {m}",
+                params.harmonics,
+                s.name,
+                units::rad_s_to_hz(s.omega),
+                units::rad_s_to_hz(f.omega)
+            ),
+        ));
+    }
+    let minimum = default_samples(model, params.harmonics, f.omega);
+    let samples = match params.samples {
+        None => minimum,
+        Some(n) if n < minimum => {
+            return Err(Error::invalid(
+                "samples",
+                format!(
+                    "{n} samples alias for H = {}: this model needs at least {minimum} \
+                     (4H + 1 for cubic nonlinear forces, 2H + p + 1 for time-varying matrices \
+                     with harmonics up to p)",
+                    params.harmonics
+                ),
+            ))
+        }
+        Some(n) => n,
+    };
+    Ok((f, Basis::new(params.harmonics, samples)))
+}
+
+/// The linear solution `A(w)^-1 P F` (the nonlinear forces dropped): the starting guess.
+fn linear_guess(sys: &HbSystem) -> Result<Vec<f64>> {
+    let nd = sys.size();
+    let mut a = sys.linear_part().to_owned();
+    let mut x = sys.forcing().to_vec();
+    let mut lu = linsolve::Lu::new(nd, LuKind::Auto);
+    if !lu.solve_in_place(a.as_mut(), &mut x) {
+        return Err(Error::numerical(
+            "harmonic_balance",
+            "the linear dynamic stiffness is singular (an undamped resonance at a harmonic of \
+             the fundamental)",
+        ));
+    }
+    Ok(x)
+}
+
+fn solution_shell(
+    model: &dyn Model,
+    params: &HarmonicBalanceParams,
+    f: &fundamental::Fundamental,
+    samples: usize,
+) -> HbSolution {
+    HbSolution {
+        parameter: params.continuation.as_ref().map(|c| c.parameter),
+        harmonics: params.harmonics,
+        samples,
+        dof_names: model.dof_names().to_vec(),
+        orbit_points: model
+            .orbit_points()
+            .iter()
+            .map(|p| p.name.clone())
+            .collect(),
+        sources: f
+            .sources
+            .iter()
+            .zip(&f.multiples)
+            .map(|(s, m)| (s.name.clone(), *m))
+            .collect(),
+        points: Vec::new(),
+        turning_points: Vec::new(),
+        complete: true,
+        notes: Vec::new(),
+    }
+}
+
+const STABILITY_TOLERANCE: f64 = 1e-7;
+
+/// The periodic solution of `model` at its own speed and excitations (no continuation; a
+/// `continuation` in `params` is ignored). Starts from the linear solution.
+pub fn solve(model: &dyn Model, params: &HarmonicBalanceParams) -> Result<HbSolution> {
+    let (f, basis) = setup(model, params)?;
+    let samples = basis.samples;
+    let mut sys = HbSystem::new(basis, model.clone_box(), f.omega);
+    let mut x = linear_guess(&sys)?;
+    let mut newton = newton::Newton::new(sys.size(), LuKind::Auto);
+    let stats = newton.solve(&mut sys, &mut x, &params.newton(), "harmonic_balance")?;
+    let mut out = solution_shell(model, params, &f, samples);
+    out.parameter = None;
+    let mut p = make_point(
+        model.ndof(),
+        params.harmonics,
+        &model.orbit_points(),
+        model.speed(),
+        f.omega,
+        x,
+        stats.iterations,
+    );
+    if params.stability {
+        let s = stability::hill(&mut sys, &p.coefficients, STABILITY_TOLERANCE)?;
+        p.stable = Some(s.stable);
+        p.leading_multiplier = Some(s.leading_multiplier);
+    }
+    out.points.push(p);
+    Ok(out)
+}
+
+/// A point or a continuation, as `params` says. `config` (the `[model]` table the model was
+/// built from, with `model.excitations()`) is needed for `parameter = "excitation_frequency"`,
+/// which rebuilds the model at each frequency.
+pub fn run(
+    model: &dyn Model,
+    config: Option<&dyn ModelConfig>,
+    params: &HarmonicBalanceParams,
+) -> Result<HbSolution> {
+    let Some(c) = &params.continuation else {
+        return solve(model, params);
+    };
+    params.validate()?;
+    let excitations: Vec<Box<dyn Excitation>> = model.excitations().to_vec();
+    let speed_family = SpeedFamily(model);
+    let exc_family;
+    let family: &dyn ParameterFamily = match c.parameter {
+        ContinuationParameter::Speed => &speed_family,
+        ContinuationParameter::ExcitationFrequency => {
+            if c.excitation >= excitations.len() {
+                return Err(Error::invalid(
+                    "continuation.excitation",
+                    format!(
+                        "index {} is out of range: the config has {} excitations",
+                        c.excitation,
+                        excitations.len()
+                    ),
+                ));
+            }
+            let config = config.ok_or_else(|| {
+                Error::not_applicable(
+                    "harmonic_balance",
+                    "parameter = \"excitation_frequency\" needs the model config to rebuild the model",
+                )
+            })?;
+            exc_family = ExcitationFrequencyFamily {
+                config,
+                excitations: &excitations,
+                index: c.excitation,
+                speed: model.speed(),
+            };
+            &exc_family
+        }
+    };
+    let (start, stop) = (c.parameter.to_si(c.start), c.parameter.to_si(c.stop));
+    let m0 = family.at(start)?;
+    let (f, basis) = setup(m0.as_ref(), params)?;
+    let samples = basis.samples;
+    let sys = HbSystem::new(basis, m0.clone_box(), f.omega);
+    let mut tr = Tracker {
+        family,
+        reference: f.clone(),
+        sys,
+        lambda: start,
+    };
+    let mut x = linear_guess(&tr.sys)?;
+    let newton_params = params.newton();
+    let mut newton = newton::Newton::new(tr.sys.size(), LuKind::Auto);
+    newton.solve(
+        &mut tr.sys,
+        &mut x,
+        &newton_params,
+        "harmonic_balance (start)",
+    )?;
+    let p = c.parameter;
+    let branch = continuation::continue_branch(
+        &mut tr,
+        x,
+        start,
+        stop,
+        c,
+        &newton_params,
+        &|v| p.to_user(v),
+        LuKind::Auto,
+    )?;
+    let mut out = solution_shell(m0.as_ref(), params, &f, samples);
+    out.turning_points = branch.turning_points;
+    out.complete = branch.complete;
+    out.notes = branch.notes;
+    let orbit = m0.orbit_points();
+    for bp in branch.points {
+        let mut pt = make_point(
+            m0.ndof(),
+            params.harmonics,
+            &orbit,
+            bp.parameter,
+            bp.fundamental,
+            bp.x,
+            bp.iterations,
+        );
+        if params.stability {
+            tr.set(bp.parameter)?;
+            let s = stability::hill(&mut tr.sys, &pt.coefficients, STABILITY_TOLERANCE)?;
+            pt.stable = Some(s.stable);
+            pt.leading_multiplier = Some(s.leading_multiplier);
+        }
+        out.points.push(pt);
+    }
+    Ok(out)
+}
