@@ -7,4 +7,5 @@
 //!
 //! Depends on `whirl-core`, `whirl-models` and `whirl-solvers`.
 
+pub mod hb_cases;
 pub mod paper;
