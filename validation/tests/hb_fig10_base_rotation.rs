@@ -1,0 +1,111 @@
+//! Fig. 10 by harmonic balance: base rotation about Y (th0 = 2 pi / 3600 rad, wb = 290 rpm),
+//! spin 870 rpm, zeta 0.005. The periodic matrices D_b(t), K_b(t) couple the harmonics (the
+//! paper's Eq. 53-55 is this HB with H = 3: 5 x 7 = 35 unknowns).
+
+mod hb_common;
+
+use whirl_core::units;
+use whirl_solvers::harmonic_balance::{solve, HarmonicBalanceParams, HbSolution};
+use whirl_validation::hb_cases::fig10_rotor;
+
+fn harmonic(s: &HbSolution, dof: usize, k: usize) -> f64 {
+    s.points[0].harmonic_amplitude[dof][k]
+}
+
+/// Eccentricity zero: the fundamental is wb; the axial z response has 2 fb (and a constant) but
+/// no fb (nor any odd harmonic); the lateral x has the odd ones.
+#[test]
+fn axial_response_has_2fb_and_no_fb() {
+    let model = fig10_rotor(false).unwrap();
+    let s = solve(model.as_ref(), &HarmonicBalanceParams::new(3)).unwrap();
+    assert_eq!(s.sources, vec![("excitations[0]".to_string(), 1)]);
+    assert!((units::rad_s_to_rpm(s.points[0].fundamental) - 290.0).abs() < 1e-9);
+    assert_eq!(s.points[0].coefficients.len(), 35);
+    let z2 = harmonic(&s, 2, 2);
+    let (z1, z3) = (harmonic(&s, 2, 1), harmonic(&s, 2, 3));
+    println!(
+        "z: |c0| = {:.4e}, |1fb| = {z1:.3e}, |2fb| = {z2:.4e}, |3fb| = {z3:.3e}; x: |1fb| = {:.4e}, |2fb| = {:.3e}",
+        harmonic(&s, 2, 0),
+        harmonic(&s, 0, 1),
+        harmonic(&s, 0, 2)
+    );
+    assert!(z2 > 0.0);
+    assert!(
+        z1 <= 1e-12 * z2 && z3 <= 1e-12 * z2,
+        "z odd harmonics {z1} {z3} vs {z2}"
+    );
+    assert!(
+        harmonic(&s, 0, 2) <= 1e-12 * harmonic(&s, 0, 1),
+        "x even harmonic"
+    );
+    // z is periodic with period pi / wb.
+    assert!(s.points[0].stable == Some(true));
+}
+
+/// HB (H = 3, and H = 5) against a long RK4 run from rest (90 s: the slowest mode decays at ~0.28 /s, so the
+/// transient is below 1e-10; 1000 steps per base period):
+/// the last period agrees to 1e-6 relative per DOF.
+#[test]
+fn agrees_with_time_integration() {
+    let model = fig10_rotor(false).unwrap();
+    for h in [3, 5] {
+        let s = solve(model.as_ref(), &HarmonicBalanceParams::new(h)).unwrap();
+        let p = &s.points[0];
+        let periods = (90.0 * p.fundamental / (2.0 * std::f64::consts::PI)).ceil() as usize;
+        let errs = hb_common::last_period_error(
+            model.as_ref(),
+            p,
+            vec![0.0; 5],
+            vec![0.0; 5],
+            periods,
+            1000,
+        );
+        for (i, (e, a)) in errs.iter().enumerate() {
+            println!(
+                "H = {h}, {}: amplitude {a:.6e}, max |rk4 - hb| {e:.3e} ({:.2e} relative)",
+                s.dof_names[i],
+                e / a
+            );
+            assert!(*e <= 1e-6 * a, "H = {h} dof {i}: {e} vs amplitude {a}");
+        }
+    }
+}
+
+/// With the unbalance back in (spin 870 rpm = 3 x 290 rpm), the fundamental is their common
+/// divisor 290 rpm, the unbalance sits at harmonic 3, Newton converges and the result (H = 7: z
+/// carries products of harmonics 1 and 3) agrees with RK4 from rest to 1e-6 relative.
+#[test]
+fn unbalance_plus_rotation_common_divisor() {
+    let model = fig10_rotor(true).unwrap();
+    let s = solve(model.as_ref(), &HarmonicBalanceParams::new(7)).unwrap();
+    assert_eq!(
+        s.sources,
+        vec![
+            ("excitations[0]".to_string(), 1),
+            ("unbalance".to_string(), 3)
+        ]
+    );
+    assert!((units::rad_s_to_rpm(s.points[0].fundamental) - 290.0).abs() < 1e-9);
+    let p = &s.points[0];
+    println!(
+        "Newton iterations {}, x harmonics {:?}",
+        p.newton_iterations, p.harmonic_amplitude[0]
+    );
+    // The unbalance adds x at 3 x 290 rpm (the base rotation alone gives ~1e-11 there).
+    assert!(
+        p.harmonic_amplitude[0][3] > 1e-5,
+        "{:?}",
+        p.harmonic_amplitude[0]
+    );
+    let periods = (90.0 * p.fundamental / (2.0 * std::f64::consts::PI)).ceil() as usize;
+    let errs =
+        hb_common::last_period_error(model.as_ref(), p, vec![0.0; 5], vec![0.0; 5], periods, 1000);
+    for (i, (e, a)) in errs.iter().enumerate() {
+        println!(
+            "{}: amplitude {a:.6e}, max |rk4 - hb| {e:.3e} ({:.2e} relative)",
+            s.dof_names[i],
+            e / a
+        );
+        assert!(*e <= 1e-6 * a, "dof {i}: {e} vs amplitude {a}");
+    }
+}
