@@ -1,9 +1,9 @@
 //! Pseudo-arc-length continuation of harmonic-balance solutions in one parameter (rotor speed or
 //! a base-excitation frequency).
 //!
-//! Unknowns `y = (x / s_x, lambda / s_l)`, scaled by the largest coefficient of the starting
-//! solution (`s_x`) and by the parameter range (`s_l`), so that the arc length weighs amplitude
-//! and parameter alike. From a converged point with unit tangent `t`:
+//! Unknowns `y = (x / s_x, lambda / s_l)`, scaled by the largest coefficient met so far on the
+//! branch (`s_x`, updated after each accepted point) and by the parameter range (`s_l`), so that
+//! the arc length weighs amplitude and parameter alike. From a converged point with unit tangent `t`:
 //!
 //! - predictor `y_p = y + ds t`;
 //! - corrector: Newton on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` (bordered Jacobian
@@ -215,7 +215,7 @@ pub fn continue_branch(
     let nd = x0.len();
     let dir = (stop - start).signum();
     let sl = (stop - start).abs();
-    let sx = x0.iter().fold(0.0, |m: f64, v| m.max(v.abs())).max(1e-300);
+    let mut sx = x0.iter().fold(0.0, |m: f64, v| m.max(v.abs())).max(1e-300);
     tr.set(start)?;
     let sr = residual_scale(&tr.sys, &x0);
     let unit = |user_step: f64| params.parameter.to_si(user_step) / sl;
@@ -342,6 +342,17 @@ pub fn continue_branch(
             branch.turning_points.push(branch.points.len());
         }
         t.copy_from_slice(&t_new);
+        // The coefficient scale follows the largest amplitude met so far (the tangent is
+        // re-expressed in the new scaling), so a resonance peak does not cost a thousand steps.
+        let amp = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        if amp > sx {
+            for ti in t.iter_mut().take(nd) {
+                *ti *= sx / amp;
+            }
+            sx = amp;
+            let nrm = norm(&t);
+            t.iter_mut().for_each(|ti| *ti /= nrm);
+        }
         // Past the end: land exactly on `stop` by a Newton solve from the interpolation.
         if dir * (lambda - stop) >= 0.0 {
             let a = (stop - prev_lambda) / (lambda - prev_lambda);

@@ -641,10 +641,30 @@ const STABILITY_TOLERANCE: f64 = 1e-7;
 /// The periodic solution of `model` at its own speed and excitations (no continuation; a
 /// `continuation` in `params` is ignored). Starts from the linear solution.
 pub fn solve(model: &dyn Model, params: &HarmonicBalanceParams) -> Result<HbSolution> {
+    solve_from(model, params, None)
+}
+
+/// As [`solve`], from the initial guess `guess` (coefficients as in [`HbPoint::coefficients`],
+/// e.g. a point of a continuation) instead of the linear solution: picks one of several
+/// coexisting solutions.
+pub fn solve_from(
+    model: &dyn Model,
+    params: &HarmonicBalanceParams,
+    guess: Option<&[f64]>,
+) -> Result<HbSolution> {
     let (f, basis) = setup(model, params)?;
     let samples = basis.samples;
     let mut sys = HbSystem::new(basis, model.clone_box(), f.omega);
-    let mut x = linear_guess(&sys)?;
+    let mut x = match guess {
+        Some(g) if g.len() == sys.size() => g.to_vec(),
+        Some(g) => {
+            return Err(Error::invalid(
+                "guess",
+                format!("has {} coefficients, the system {}", g.len(), sys.size()),
+            ))
+        }
+        None => linear_guess(&sys)?,
+    };
     let mut newton = newton::Newton::new(sys.size(), LuKind::Auto);
     let stats = newton.solve(&mut sys, &mut x, &params.newton(), "harmonic_balance")?;
     let mut out = solution_shell(model, params, &f, samples);
