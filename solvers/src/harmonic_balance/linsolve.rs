@@ -1,6 +1,8 @@
 //! Dense LU with partial pivoting, in place, for the Newton systems: a plain loop for small
 //! systems and `faer`'s blocked LU for large ones (the crossover [`FAER_THRESHOLD`] was measured
-//! with `cargo test -p whirl-solvers --release -- --ignored lu_crossover --nocapture`).
+//! with `cargo test -p whirl-solvers --release -- --ignored lu_crossover --nocapture`: plain /
+//! faer 1.0 / 1.9 us at n = 15, 6.3 / 20 us at 35, 17 / 13 at 55, 37 / 39 at 75, 113 / 55 at
+//! 95, 756 / 302 at 205, 2479 / 727 at 305; a shared 2-core machine, so +-30 %).
 //! The workspace is sized once; factor and solve allocate nothing.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
@@ -11,7 +13,7 @@ use faer::Mat;
 use faer::{MatMut, Par};
 
 /// Systems of at least this size use `faer`; smaller ones the plain loop.
-pub const FAER_THRESHOLD: usize = 96;
+pub const FAER_THRESHOLD: usize = 80;
 
 /// Which LU to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
