@@ -137,6 +137,7 @@ struct Work {
 
 /// Fills `w.ext` with the scaled bordered Jacobian at (x, lambda) with last row `t`, and `w.r`
 /// with R(x, lambda) (unscaled). Leaves the tracker at lambda.
+#[allow(clippy::too_many_arguments)]
 fn bordered(
     tr: &mut Tracker<'_>,
     w: &mut Work,
@@ -201,7 +202,8 @@ fn tangent(
 }
 
 /// Continues from the converged solution `x0` at `start` towards `stop` (rad/s).
-/// `describe(lambda)` formats a parameter value for messages.
+/// `to_user(lambda)` converts a parameter value to config units for messages.
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 pub fn continue_branch(
     tr: &mut Tracker<'_>,
     x0: Vec<f64>,
