@@ -7,5 +7,6 @@
 //!
 //! Depends on `whirl-core`, `whirl-models` and `whirl-solvers`.
 
+pub mod hb_cases;
 pub mod paper;
 pub mod rapier;
