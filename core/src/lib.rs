@@ -24,6 +24,8 @@ pub mod error;
 pub mod excitation;
 pub mod model;
 pub mod range;
+pub mod signal;
+pub mod solver;
 pub mod units;
 
 pub use bearing::{BearingCoefficients, BearingLaw};
@@ -31,6 +33,7 @@ pub use error::{Error, Result};
 pub use excitation::{BaseDof, BaseMotion, Excitation, HarmonicMotion};
 pub use model::{HarmonicLoad, Model, ModelConfig, OrbitPoint, WhirlPair};
 pub use range::{Range, Values};
+pub use solver::{Solver, SolverStats};
 
 /// Re-exported so plugins and callers use the same `faer` as the traits.
 pub use faer;

@@ -1,1 +1,30 @@
-//! placeholder
+//! # whirl-solvers
+//!
+//! Time integrators behind [`whirl_core::solver::Solver`], each one file with its parameter
+//! struct and its `typetag` registration (a config names it by `type`):
+//!
+//! - [`rk4`]: classical Runge-Kutta, fixed step (`type = "rk4"`);
+//! - [`dopri5`]: Dormand-Prince 5(4) with Hairer's step control and dense output
+//!   (`type = "dopri5"`);
+//! - [`newmark`]: Newmark-beta / HHT-alpha with Newton on the second-order form
+//!   (`type = "newmark"`).
+//!
+//! The driver loop, observers and statistics are in `whirl_core::solver`; reference problems
+//! with closed forms in [`test_models`]. Depends on `whirl-core` only.
+//!
+//! Registration goes through `typetag` (link-time); a binary that only names solvers in
+//! configs must still link this crate, e.g. with [`ensure_linked`].
+
+pub mod dopri5;
+pub mod newmark;
+pub mod rk4;
+pub mod test_models;
+
+pub use dopri5::Dopri5Params;
+pub use newmark::NewmarkParams;
+pub use rk4::Rk4Params;
+
+/// Names of the registered solvers (also a handle to keep this crate linked).
+pub fn ensure_linked() -> [&'static str; 3] {
+    ["rk4", "dopri5", "newmark"]
+}

@@ -1,0 +1,470 @@
+//! `dopri5`: the explicit Runge-Kutta pair of Dormand and Prince, order 5(4), with the step
+//! sequence of Hairer's `dopri5.f` (Hairer, Norsett & Wanner, *Solving Ordinary Differential
+//! Equations I*, 2nd ed., Springer 1993, section II.4-II.6; code of 1996):
+//!
+//! - 7 stages with FSAL (the last stage is the next step's first): 6 evaluations per step;
+//! - error norm `err = sqrt(1/N sum_i (e_i / sk_i)^2)`, `sk_i = atol + rtol max(|y_i|, |y1_i|)`,
+//!   `e` the difference of the embedded 4th-order solution;
+//! - PI (Lund-stabilized) step control: `fac = err^(1/5 - 0.75 beta) / err_old^beta`, limited to
+//!   `1/fac_max <= fac/safety <= 1/fac_min`, `h_new = h / fac`; after a rejection the new step
+//!   may not grow; `err_old = max(err, 1e-4)` after each accepted step;
+//! - the initial-step heuristic `hinit` (one extra evaluation) when no `h0` is given;
+//! - the last step is stretched or shortened to land on `t_end` when `t + 1.01 h > t_end`;
+//! - dense output of order 4 (Shampine's coefficients, `contd5`);
+//! - stiffness detection every `stiffness_check` accepted steps: `h lambda =
+//!   h |k7 - k6| / |y1 - y_stage6|` above 3.25 fifteen times in a row is reported as a warning
+//!   in the statistics (dopri5.f stops there; whirl goes on and says so).
+//!
+//! Errors: step size underflow (`0.1 |h| <= |t| eps` or `h < h_min`), more than `max_steps`
+//! steps, a non-finite error estimate; each names the time reached.
+//!
+//! Config: `solver = { type = "dopri5", rtol = 1.0e-9, atol = 1.0e-12 }` (all fields optional).
+
+use serde::{Deserialize, Serialize};
+use whirl_core::error::{require_non_negative, require_positive};
+use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
+use whirl_core::{Error, Result};
+
+/// Parameters of the `dopri5` solver (defaults as in `dopri5.f`, tolerances as scipy's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Dopri5Params {
+    /// Relative tolerance (default 1e-6).
+    pub rtol: f64,
+    /// Absolute tolerance, in the units of the state (m, rad, m/s, rad/s; default 1e-12).
+    pub atol: f64,
+    /// Initial step (s); Hairer's heuristic when absent.
+    pub h0: Option<f64>,
+    /// Largest step (s); the span `t_end - t0` when absent.
+    pub h_max: Option<f64>,
+    /// Smallest step (s) before the run fails (default 0: only the round-off limit).
+    pub h_min: f64,
+    /// Most steps (accepted and rejected) before the run fails (default 1e6).
+    pub max_steps: u64,
+    /// Safety factor (default 0.9).
+    pub safety: f64,
+    /// Smallest step ratio h_new / h (default 0.2).
+    pub fac_min: f64,
+    /// Largest step ratio h_new / h (default 10).
+    pub fac_max: f64,
+    /// PI-control exponent beta (default 0.04).
+    pub beta: f64,
+    /// Stiffness test every this many accepted steps (default 1000; 0 disables it).
+    pub stiffness_check: u64,
+}
+
+impl Default for Dopri5Params {
+    fn default() -> Self {
+        Dopri5Params {
+            rtol: 1e-6,
+            atol: 1e-12,
+            h0: None,
+            h_max: None,
+            h_min: 0.0,
+            max_steps: 1_000_000,
+            safety: 0.9,
+            fac_min: 0.2,
+            fac_max: 10.0,
+            beta: 0.04,
+            stiffness_check: 1000,
+        }
+    }
+}
+
+// Dormand & Prince (1980) coefficients, as tabulated in Hairer, Norsett & Wanner (1993),
+// Table II.5.2, and Shampine's (1986) dense-output coefficients.
+const C2: f64 = 0.2;
+const C3: f64 = 0.3;
+const C4: f64 = 0.8;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 0.2;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+const UROUND: f64 = 2.3e-16;
+
+#[typetag::serde(name = "dopri5")]
+impl Solver for Dopri5Params {
+    fn name(&self) -> &'static str {
+        "dopri5"
+    }
+    fn validate(&self, field: &str) -> Result<()> {
+        require_positive(&format!("{field}.rtol"), self.rtol)?;
+        require_positive(&format!("{field}.atol"), self.atol)?;
+        if let Some(h) = self.h0 {
+            require_positive(&format!("{field}.h0"), h)?;
+        }
+        if let Some(h) = self.h_max {
+            require_positive(&format!("{field}.h_max"), h)?;
+        }
+        require_non_negative(&format!("{field}.h_min"), self.h_min)?;
+        if self.max_steps == 0 {
+            return Err(Error::invalid(format!("{field}.max_steps"), "must be >= 1"));
+        }
+        if !(self.safety > 1e-4 && self.safety < 1.0) {
+            return Err(Error::invalid(
+                format!("{field}.safety"),
+                format!("must lie in (1e-4, 1), got {}", self.safety),
+            ));
+        }
+        if !(self.fac_min > 0.0 && self.fac_min <= 1.0) {
+            return Err(Error::invalid(
+                format!("{field}.fac_min"),
+                format!("must lie in (0, 1], got {}", self.fac_min),
+            ));
+        }
+        if !(self.fac_max >= 1.0 && self.fac_max.is_finite()) {
+            return Err(Error::invalid(
+                format!("{field}.fac_max"),
+                format!("must be finite and >= 1, got {}", self.fac_max),
+            ));
+        }
+        if !(0.0..=0.2).contains(&self.beta) {
+            return Err(Error::invalid(
+                format!("{field}.beta"),
+                format!("must lie in [0, 0.2], got {}", self.beta),
+            ));
+        }
+        Ok(())
+    }
+    fn start(
+        &self,
+        problem: &mut Problem<'_>,
+        t0: f64,
+        x0: &[f64],
+        t_end: f64,
+    ) -> Result<Box<dyn Stepper>> {
+        let n = problem.dim();
+        let z = || vec![0.0; n];
+        let mut s = Dopri5Stepper {
+            p: self.clone(),
+            t_end,
+            h_max: self.h_max.unwrap_or(t_end - t0).abs(),
+            t: t0,
+            t_old: t0,
+            h: 0.0,
+            h_old: 0.0,
+            y: x0.to_vec(),
+            y1: z(),
+            ysti: z(),
+            k1: z(),
+            k2: z(),
+            k3: z(),
+            k4: z(),
+            k5: z(),
+            k6: z(),
+            k7: z(),
+            cont: vec![0.0; 5 * n],
+            fac_old: 1e-4,
+            expo1: 0.2 - self.beta * 0.75,
+            reject: false,
+            last: false,
+            n_step: 0,
+            n_accept: 0,
+            n_reject: 0,
+            i_stiff: 0,
+            n_nonstiff: 0,
+            h_lambda: 0.0,
+            stiff_at: None,
+        };
+        problem.rhs(t0, x0, &mut s.k1)?;
+        s.h = match self.h0 {
+            Some(h) => h.min(s.h_max),
+            None => s.hinit(problem)?,
+        };
+        Ok(Box::new(s))
+    }
+    fn describe(&self) -> String {
+        format!(
+            "dopri5 (Dormand-Prince 5(4)), rtol {}, atol {}",
+            self.rtol, self.atol
+        )
+    }
+    fn clone_box(&self) -> Box<dyn Solver> {
+        Box::new(self.clone())
+    }
+}
+
+struct Dopri5Stepper {
+    p: Dopri5Params,
+    t_end: f64,
+    h_max: f64,
+    t: f64,
+    t_old: f64,
+    h: f64,
+    h_old: f64,
+    y: Vec<f64>,
+    y1: Vec<f64>,
+    ysti: Vec<f64>,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    k5: Vec<f64>,
+    k6: Vec<f64>,
+    k7: Vec<f64>,
+    /// Dense output coefficients of the last accepted step, 5 blocks of length N.
+    cont: Vec<f64>,
+    fac_old: f64,
+    expo1: f64,
+    reject: bool,
+    last: bool,
+    n_step: u64,
+    n_accept: u64,
+    n_reject: u64,
+    i_stiff: u32,
+    n_nonstiff: u32,
+    h_lambda: f64,
+    stiff_at: Option<f64>,
+}
+
+impl Dopri5Stepper {
+    #[inline]
+    fn sk(&self, yi: f64) -> f64 {
+        self.p.atol + self.p.rtol * yi.abs()
+    }
+
+    /// Hairer's initial step: an explicit Euler step of size `0.01 |y| / |f|` estimates the
+    /// second derivative; then `h^5 max(|f|, |y''|) = 0.01`, at most 100 times the first guess.
+    fn hinit(&mut self, problem: &mut Problem<'_>) -> Result<f64> {
+        let n = self.y.len();
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for i in 0..n {
+            let sk = self.sk(self.y[i]);
+            dnf += (self.k1[i] / sk).powi(2);
+            dny += (self.y[i] / sk).powi(2);
+        }
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(self.h_max);
+        for i in 0..n {
+            self.y1[i] = self.y[i] + h * self.k1[i];
+        }
+        problem.rhs(self.t + h, &self.y1, &mut self.k2)?;
+        let mut der2 = 0.0;
+        for i in 0..n {
+            der2 += ((self.k2[i] - self.k1[i]) / self.sk(self.y[i])).powi(2);
+        }
+        let der2 = der2.sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / 5.0)
+        };
+        Ok((100.0 * h).min(h1).min(self.h_max))
+    }
+
+    fn fail(&self, message: String) -> Error {
+        solver_error("dopri5", self.t, message)
+    }
+}
+
+impl Stepper for Dopri5Stepper {
+    fn step(&mut self, pb: &mut Problem<'_>) -> Result<Step> {
+        if self.n_step >= self.p.max_steps {
+            return Err(self.fail(format!(
+                "more than max_steps = {} steps needed",
+                self.p.max_steps
+            )));
+        }
+        if 0.1 * self.h.abs() <= self.t.abs() * UROUND || self.h < self.p.h_min {
+            return Err(self.fail(format!("step size too small, h = {:e} s", self.h)));
+        }
+        if self.t + 1.01 * self.h - self.t_end > 0.0 {
+            self.h = self.t_end - self.t;
+            self.last = true;
+        }
+        self.n_step += 1;
+        let (t, h, n) = (self.t, self.h, self.y.len());
+        let y = &self.y;
+        for i in 0..n {
+            self.y1[i] = y[i] + h * A21 * self.k1[i];
+        }
+        pb.rhs(t + C2 * h, &self.y1, &mut self.k2)?;
+        for i in 0..n {
+            self.y1[i] = y[i] + h * (A31 * self.k1[i] + A32 * self.k2[i]);
+        }
+        pb.rhs(t + C3 * h, &self.y1, &mut self.k3)?;
+        for i in 0..n {
+            self.y1[i] = y[i] + h * (A41 * self.k1[i] + A42 * self.k2[i] + A43 * self.k3[i]);
+        }
+        pb.rhs(t + C4 * h, &self.y1, &mut self.k4)?;
+        for i in 0..n {
+            self.y1[i] = y[i]
+                + h * (A51 * self.k1[i] + A52 * self.k2[i] + A53 * self.k3[i] + A54 * self.k4[i]);
+        }
+        pb.rhs(t + C5 * h, &self.y1, &mut self.k5)?;
+        for i in 0..n {
+            self.ysti[i] = y[i]
+                + h * (A61 * self.k1[i]
+                    + A62 * self.k2[i]
+                    + A63 * self.k3[i]
+                    + A64 * self.k4[i]
+                    + A65 * self.k5[i]);
+        }
+        let tph = t + h;
+        pb.rhs(tph, &self.ysti, &mut self.k6)?;
+        for i in 0..n {
+            self.y1[i] = y[i]
+                + h * (A71 * self.k1[i]
+                    + A73 * self.k3[i]
+                    + A74 * self.k4[i]
+                    + A75 * self.k5[i]
+                    + A76 * self.k6[i]);
+        }
+        pb.rhs(tph, &self.y1, &mut self.k7)?;
+        // Error estimate (the 5th-4th order difference) and the norm of dopri5.f.
+        let mut err = 0.0;
+        for i in 0..n {
+            let e = h
+                * (E1 * self.k1[i]
+                    + E3 * self.k3[i]
+                    + E4 * self.k4[i]
+                    + E5 * self.k5[i]
+                    + E6 * self.k6[i]
+                    + E7 * self.k7[i]);
+            let sk = self.p.atol + self.p.rtol * y[i].abs().max(self.y1[i].abs());
+            err += (e / sk) * (e / sk);
+        }
+        let err = (err / n as f64).sqrt();
+        if !err.is_finite() {
+            return Err(self.fail(format!(
+                "non-finite error estimate with h = {h:e} s (the solution diverges)"
+            )));
+        }
+        let fac11 = err.powf(self.expo1);
+        let fac = fac11 / self.fac_old.powf(self.p.beta);
+        let fac = (1.0 / self.p.fac_max).max((1.0 / self.p.fac_min).min(fac / self.p.safety));
+        let mut h_new = h / fac;
+        if err <= 1.0 {
+            self.fac_old = err.max(1e-4);
+            self.n_accept += 1;
+            if self.p.stiffness_check > 0
+                && (self.n_accept % self.p.stiffness_check == 0 || self.i_stiff > 0)
+            {
+                let (mut num, mut den) = (0.0, 0.0);
+                for i in 0..n {
+                    num += (self.k7[i] - self.k6[i]).powi(2);
+                    den += (self.y1[i] - self.ysti[i]).powi(2);
+                }
+                if den > 0.0 {
+                    self.h_lambda = h * (num / den).sqrt();
+                }
+                if self.h_lambda > 3.25 {
+                    self.n_nonstiff = 0;
+                    self.i_stiff += 1;
+                    if self.i_stiff == 15 && self.stiff_at.is_none() {
+                        self.stiff_at = Some(t);
+                    }
+                } else {
+                    self.n_nonstiff += 1;
+                    if self.n_nonstiff == 6 {
+                        self.i_stiff = 0;
+                    }
+                }
+            }
+            // Dense output coefficients (contd5).
+            for i in 0..n {
+                let ydiff = self.y1[i] - y[i];
+                let bspl = h * self.k1[i] - ydiff;
+                self.cont[i] = y[i];
+                self.cont[n + i] = ydiff;
+                self.cont[2 * n + i] = bspl;
+                self.cont[3 * n + i] = -h * self.k7[i] + ydiff - bspl;
+                self.cont[4 * n + i] = h
+                    * (D1 * self.k1[i]
+                        + D3 * self.k3[i]
+                        + D4 * self.k4[i]
+                        + D5 * self.k5[i]
+                        + D6 * self.k6[i]
+                        + D7 * self.k7[i]);
+            }
+            std::mem::swap(&mut self.k1, &mut self.k7);
+            std::mem::swap(&mut self.y, &mut self.y1);
+            self.t_old = t;
+            self.h_old = h;
+            self.t = if self.last { self.t_end } else { tph };
+            if self.last {
+                self.h = h_new;
+                return Ok(Step::Accepted { last: true });
+            }
+            if h_new.abs() > self.h_max {
+                h_new = self.h_max;
+            }
+            if self.reject {
+                h_new = h_new.min(h);
+            }
+            self.reject = false;
+            self.h = h_new;
+            Ok(Step::Accepted { last: false })
+        } else {
+            self.h = h / (1.0 / self.p.fac_min).min(fac11 / self.p.safety);
+            self.reject = true;
+            if self.n_accept >= 1 {
+                self.n_reject += 1;
+            }
+            self.last = false;
+            Ok(Step::Rejected)
+        }
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn state(&self) -> &[f64] {
+        &self.y
+    }
+    fn previous_time(&self) -> f64 {
+        self.t_old
+    }
+    fn dense_output(&self, t: f64, out: &mut [f64]) {
+        let n = out.len();
+        let s = (t - self.t_old) / self.h_old;
+        let s1 = 1.0 - s;
+        let c = &self.cont;
+        for i in 0..n {
+            out[i] = c[i]
+                + s * (c[n + i] + s1 * (c[2 * n + i] + s * (c[3 * n + i] + s1 * c[4 * n + i])));
+        }
+    }
+    fn add_stats(&self, stats: &mut SolverStats) {
+        stats.accepted_steps += self.n_accept;
+        stats.rejected_steps += self.n_step - self.n_accept;
+        if let Some(t) = self.stiff_at {
+            stats.warnings.push(format!(
+                "dopri5: the problem seems to become stiff at t = {t:.6e} s (h lambda > 3.25 in 15 consecutive tests); an implicit solver (newmark) may be cheaper"
+            ));
+        }
+    }
+}

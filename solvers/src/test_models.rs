@@ -1,0 +1,173 @@
+//! Reference problems with closed forms, for the generic solver harness (`solvers/tests/`) and
+//! anyone checking an integrator: a small second-order system
+//!
+//! ```text
+//! M q'' + C q' + K q + k3 .* q.^3 = f0 cos(omega t)
+//! ```
+//!
+//! with dense `M`, `C`, `K` (row-major), a diagonal cubic stiffness `k3` and a harmonic load.
+//! [`Oscillator::damped`] is the free damped oscillator with its exact solution
+//! ([`Oscillator::exact_damped`]); [`Oscillator::two_dof_undamped`] a coupled conservative
+//! system with its energy ([`Oscillator::energy`]).
+
+use faer::MatMut;
+use whirl_core::{Excitation, HarmonicLoad, Model, OrbitPoint, Result, WhirlPair};
+
+/// See the module doc.
+#[derive(Clone, Debug)]
+pub struct Oscillator {
+    pub n: usize,
+    pub m: Vec<f64>,
+    pub c: Vec<f64>,
+    pub k: Vec<f64>,
+    pub k3: Vec<f64>,
+    pub f0: Vec<f64>,
+    pub omega: f64,
+    names: Vec<String>,
+}
+
+impl Oscillator {
+    /// A general system (matrices row-major, `n x n`).
+    pub fn new(n: usize, m: Vec<f64>, c: Vec<f64>, k: Vec<f64>) -> Self {
+        Oscillator {
+            n,
+            m,
+            c,
+            k,
+            k3: vec![0.0; n],
+            f0: vec![0.0; n],
+            omega: 0.0,
+            names: (0..n).map(|i| format!("q{i}")).collect(),
+        }
+    }
+    /// `m q'' + c q' + k q = 0`, one DOF.
+    pub fn damped(m: f64, c: f64, k: f64) -> Self {
+        Self::new(1, vec![m], vec![c], vec![k])
+    }
+    /// `q(t)`, `q'(t)` of [`Oscillator::damped`] from `q(0) = q0`, `q'(0) = v0` (underdamped).
+    pub fn exact_damped(&self, q0: f64, v0: f64, t: f64) -> (f64, f64) {
+        let (m, c, k) = (self.m[0], self.c[0], self.k[0]);
+        let s = c / (2.0 * m);
+        let wd = (k / m - s * s).sqrt();
+        let (a, b) = (q0, (v0 + s * q0) / wd);
+        let e = (-s * t).exp();
+        let (sn, cs) = (wd * t).sin_cos();
+        let q = e * (a * cs + b * sn);
+        let v = -s * q + e * (-a * wd * sn + b * wd * cs);
+        (q, v)
+    }
+    /// A coupled undamped two-DOF system: `M = diag(1, 2)`, `K = [[3, -1], [-1, 2]]`.
+    pub fn two_dof_undamped() -> Self {
+        Self::new(
+            2,
+            vec![1.0, 0.0, 0.0, 2.0],
+            vec![0.0; 4],
+            vec![3.0, -1.0, -1.0, 2.0],
+        )
+    }
+    /// `1/2 q'^T M q' + 1/2 q^T K q + 1/4 sum k3 q^4`.
+    pub fn energy(&self, x: &[f64]) -> f64 {
+        let n = self.n;
+        let (q, v) = x.split_at(n);
+        let mut e = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                e += 0.5 * (v[i] * self.m[i * n + j] * v[j] + q[i] * self.k[i * n + j] * q[j]);
+            }
+            e += 0.25 * self.k3[i] * q[i].powi(4);
+        }
+        e
+    }
+    fn write(&self, a: &[f64], mut out: MatMut<'_, f64>) {
+        for i in 0..self.n {
+            for j in 0..self.n {
+                out[(i, j)] = a[i * self.n + j];
+            }
+        }
+    }
+}
+
+impl Model for Oscillator {
+    fn dof_names(&self) -> &[String] {
+        &self.names
+    }
+    fn speed(&self) -> f64 {
+        0.0
+    }
+    fn at_speed(&self, _speed: f64) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+    fn mass(&self, _t: f64, out: MatMut<'_, f64>) {
+        self.write(&self.m, out)
+    }
+    fn damping(&self, _t: f64, out: MatMut<'_, f64>) {
+        self.write(&self.c, out)
+    }
+    fn gyroscopic(&self, _t: f64, mut out: MatMut<'_, f64>) {
+        out.fill(0.0)
+    }
+    fn stiffness(&self, _t: f64, out: MatMut<'_, f64>) {
+        self.write(&self.k, out)
+    }
+    fn forcing(&self, t: f64, out: &mut [f64]) {
+        let c = (self.omega * t).cos();
+        for i in 0..self.n {
+            out[i] = self.f0[i] * c;
+        }
+    }
+    fn is_time_invariant(&self) -> bool {
+        true
+    }
+    fn time_invariant_part(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+    fn is_linear(&self) -> bool {
+        self.k3.iter().all(|v| *v == 0.0)
+    }
+    fn nonlinear_force(&self, _t: f64, q: &[f64], _qd: &[f64], out: &mut [f64]) {
+        for i in 0..self.n {
+            out[i] = self.k3[i] * q[i] * q[i] * q[i];
+        }
+    }
+    fn nonlinear_jacobian(
+        &self,
+        _t: f64,
+        q: &[f64],
+        _qd: &[f64],
+        mut d_q: MatMut<'_, f64>,
+        mut d_qd: MatMut<'_, f64>,
+    ) {
+        d_q.fill(0.0);
+        d_qd.fill(0.0);
+        for i in 0..self.n {
+            d_q[(i, i)] = 3.0 * self.k3[i] * q[i] * q[i];
+        }
+    }
+    fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>> {
+        Ok(vec![HarmonicLoad {
+            source: "load".into(),
+            harmonic: 1,
+            omega: self.omega,
+            fc: self.f0.clone(),
+            fs: vec![0.0; self.n],
+        }])
+    }
+    fn excitation_loads(&self, _e: &dyn Excitation, source: &str) -> Result<Vec<HarmonicLoad>> {
+        Err(whirl_core::Error::not_applicable(
+            source,
+            "the test oscillator takes no excitations",
+        ))
+    }
+    fn excitations(&self) -> &[Box<dyn Excitation>] {
+        &[]
+    }
+    fn orbit_points(&self) -> Vec<OrbitPoint> {
+        Vec::new()
+    }
+    fn whirl_pairs(&self) -> Vec<WhirlPair> {
+        Vec::new()
+    }
+    fn clone_box(&self) -> Box<dyn Model> {
+        Box::new(self.clone())
+    }
+}

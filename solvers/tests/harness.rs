@@ -1,0 +1,285 @@
+//! One generic harness for every solver on the reference problems of `whirl_solvers::test_models`:
+//! orders of accuracy (fitted slope of log error vs log step within 0.2 of the order), Newmark's
+//! energy conservation, and the errors a user sees on bad input or a failing run.
+
+use whirl_core::solver::{integrate, Observer, Solver};
+use whirl_core::Error;
+use whirl_solvers::test_models::Oscillator;
+use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
+
+const T: f64 = 2.0;
+
+fn oscillator() -> Oscillator {
+    let w = 2.0 * std::f64::consts::PI;
+    Oscillator::damped(1.0, 0.4, w * w)
+}
+
+/// Global error at t = T of `solver` on the damped oscillator from q = 1, q' = 0.
+fn final_error(solver: &dyn Solver) -> f64 {
+    let m = oscillator();
+    let mut x = Vec::new();
+    struct Last<'a>(&'a mut Vec<f64>);
+    impl Observer for Last<'_> {
+        fn accepted(&mut self, _: f64, _: f64, x: &[f64]) {
+            self.0.clear();
+            self.0.extend_from_slice(x);
+        }
+    }
+    integrate(solver, &m, 0.0, &[1.0, 0.0], T, &mut [&mut Last(&mut x)]).unwrap();
+    let (q, v) = m.exact_damped(1.0, 0.0, T);
+    (x[0] - q)
+        .abs()
+        .max((x[1] - v).abs() / (2.0 * std::f64::consts::PI))
+}
+
+/// Least-squares slope of log(err) against log(h).
+fn slope(hs: &[f64], errs: &[f64]) -> f64 {
+    let xs: Vec<f64> = hs.iter().map(|h| h.ln()).collect();
+    let ys: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
+    let n = xs.len() as f64;
+    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+/// Every solver, as a function of the step it is to take.
+fn solvers() -> Vec<(
+    &'static str,
+    f64,
+    Vec<usize>,
+    Box<dyn Fn(f64) -> Box<dyn Solver>>,
+)> {
+    vec![
+        (
+            "rk4",
+            4.0,
+            vec![40, 80, 160, 320],
+            Box::new(|h| Box::new(Rk4Params { step: h })),
+        ),
+        (
+            "dopri5 (steps pinned by h0 = h_max = h, tolerances loose)",
+            5.0,
+            vec![20, 40, 80, 160],
+            Box::new(|h| {
+                Box::new(Dopri5Params {
+                    rtol: 1e3,
+                    atol: 1e3,
+                    h0: Some(h),
+                    h_max: Some(h),
+                    ..Default::default()
+                })
+            }),
+        ),
+        (
+            "newmark average acceleration",
+            2.0,
+            vec![100, 200, 400, 800],
+            Box::new(|h| Box::new(NewmarkParams::new(h))),
+        ),
+        (
+            "newmark HHT alpha = -0.1",
+            2.0,
+            vec![100, 200, 400, 800],
+            Box::new(|h| {
+                Box::new(NewmarkParams {
+                    alpha: -0.1,
+                    ..NewmarkParams::new(h)
+                })
+            }),
+        ),
+    ]
+}
+
+#[test]
+fn orders_of_accuracy() {
+    for (name, order, ns, make) in solvers() {
+        let hs: Vec<f64> = ns.iter().map(|n| T / *n as f64).collect();
+        let errs: Vec<f64> = hs.iter().map(|h| final_error(make(*h).as_ref())).collect();
+        let p = slope(&hs, &errs);
+        println!("{name}: h = {hs:?}, errors = {errs:?}, fitted order {p:.3}");
+        assert!(
+            (p - order).abs() < 0.2,
+            "{name}: fitted order {p} vs {order}"
+        );
+    }
+}
+
+/// Average acceleration conserves the energy of an undamped linear system to round-off.
+#[test]
+fn newmark_conserves_energy_over_1e5_steps() {
+    let m = Oscillator::two_dof_undamped();
+    let x0 = [1.0, 0.5, 0.0, 0.3];
+    let e0 = m.energy(&x0);
+    struct Drift<'a>(&'a Oscillator, f64, f64, u64);
+    impl Observer for Drift<'_> {
+        fn accepted(&mut self, _: f64, _: f64, x: &[f64]) {
+            self.2 = self.2.max((self.0.energy(x) - self.1).abs() / self.1);
+            self.3 += 1;
+        }
+    }
+    let mut d = Drift(&m, e0, 0.0, 0);
+    let stats = integrate(
+        &NewmarkParams::new(0.01),
+        &m,
+        0.0,
+        &x0,
+        1000.0,
+        &mut [&mut d],
+    )
+    .unwrap();
+    println!("energy drift over {} steps: {:e}", d.3, d.2);
+    assert_eq!(stats.accepted_steps, 100_000);
+    assert!(d.2 < 1e-12, "relative energy drift {}", d.2);
+}
+
+/// dopri5 with tolerances: the error follows the tolerance, the counts are consistent
+/// (6 evaluations per step plus 2 to start, as dopri5.f).
+#[test]
+fn dopri5_tolerance_and_counts() {
+    let m = oscillator();
+    for rtol in [1e-6, 1e-9] {
+        let s = Dopri5Params {
+            rtol,
+            atol: rtol,
+            ..Default::default()
+        };
+        let e = final_error(&s);
+        let st = integrate(&s, &m, 0.0, &[1.0, 0.0], T, &mut []).unwrap();
+        println!("rtol {rtol}: error {e:e}, {st:?}");
+        assert!(e < 100.0 * rtol, "{e}");
+        assert_eq!(
+            st.rhs_evaluations,
+            2 + 6 * (st.accepted_steps + st.rejected_steps)
+        );
+    }
+}
+
+fn solver_err(e: Error) -> (String, f64, String) {
+    match e {
+        Error::Solver { solver, t, message } => (solver, t, message),
+        other => panic!("expected a solver error, got {other}"),
+    }
+}
+
+#[test]
+fn bad_parameters_name_the_field() {
+    let m = oscillator();
+    let cases: Vec<(Box<dyn Solver>, &str)> = vec![
+        (Box::new(Rk4Params { step: 0.0 }), "solver.step"),
+        (Box::new(NewmarkParams::new(-1.0)), "solver.step"),
+        (
+            Box::new(Dopri5Params {
+                rtol: 0.0,
+                ..Default::default()
+            }),
+            "solver.rtol",
+        ),
+        (
+            Box::new(Dopri5Params {
+                atol: -1.0,
+                ..Default::default()
+            }),
+            "solver.atol",
+        ),
+        (
+            Box::new(NewmarkParams {
+                newton_tol: 0.0,
+                ..NewmarkParams::new(1e-3)
+            }),
+            "solver.newton_tol",
+        ),
+    ];
+    for (s, field) in cases {
+        let e = integrate(s.as_ref(), &m, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err();
+        assert!(e.to_string().starts_with(field), "{e}");
+    }
+}
+
+#[test]
+fn failing_runs_name_solver_and_time() {
+    // Explicit RK4 far beyond its stability limit: the state overflows to inf/NaN.
+    let stiff = Oscillator::damped(1.0, 0.0, 1e8);
+    let (s, t, msg) = solver_err(
+        integrate(
+            &Rk4Params { step: 0.01 },
+            &stiff,
+            0.0,
+            &[1.0, 0.0],
+            100.0,
+            &mut [],
+        )
+        .unwrap_err(),
+    );
+    println!("rk4: {msg} at {t}");
+    assert_eq!(s, "rk4");
+    assert!(t > 0.0 && t < 100.0 && msg.contains("non-finite"), "{msg}");
+
+    // dopri5: max_steps and step underflow (h_min).
+    let few = Dopri5Params {
+        max_steps: 10,
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    let (s, t, msg) =
+        solver_err(integrate(&few, &stiff, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err());
+    assert_eq!(s, "dopri5");
+    assert!(msg.contains("max_steps") && t > 0.0, "{msg}");
+    let floor = Dopri5Params {
+        h_min: 1e-3,
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    let (_, _, msg) =
+        solver_err(integrate(&floor, &stiff, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err());
+    assert!(msg.contains("step size too small"), "{msg}");
+
+    // Newmark: a hardening spring hit hard with a huge step, two Newton iterations allowed.
+    let mut duffing = Oscillator::damped(1.0, 0.0, 1.0);
+    duffing.k3 = vec![1e6];
+    let nm = NewmarkParams {
+        max_iterations: 2,
+        ..NewmarkParams::new(0.5)
+    };
+    let (s, t, msg) =
+        solver_err(integrate(&nm, &duffing, 0.0, &[10.0, 0.0], 10.0, &mut []).unwrap_err());
+    println!("newmark: {msg} at {t}");
+    assert_eq!(s, "newmark");
+    assert!(msg.contains("Newton did not converge"), "{msg}");
+}
+
+/// `solver = { type = ..., ... }` selects the solver through the typetag registry.
+#[test]
+fn solvers_parse_from_config() {
+    #[derive(serde::Deserialize)]
+    struct Cfg {
+        solver: Box<dyn Solver>,
+    }
+    for (src, name) in [
+        (
+            "solver = { type = \"dopri5\", rtol = 1e-9, atol = 1e-12 }",
+            "dopri5",
+        ),
+        ("solver = { type = \"rk4\", step = 1e-5 }", "rk4"),
+        (
+            "solver = { type = \"newmark\", step = 1e-5, alpha = -0.05 }",
+            "newmark",
+        ),
+    ] {
+        let c: Cfg = toml::from_str(src).unwrap();
+        assert_eq!(c.solver.name(), name);
+        c.solver.validate("solver").unwrap();
+    }
+    let e = toml::from_str::<Cfg>("solver = { type = \"dopri8\" }")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("dopri8"), "{e}");
+    let e = toml::from_str::<Cfg>("solver = { type = \"dopri5\", rtoll = 1e-9 }")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("rtoll"), "{e}");
+}
