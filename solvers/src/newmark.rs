@@ -144,6 +144,7 @@ impl Solver for NewmarkParams {
             piv: vec![0; n],
             s_for_h: f64::NAN,
             newton: 0,
+            residuals: 0,
         };
         // Initial acceleration from the equation of motion.
         pb.update_matrices(t0)?;
@@ -200,11 +201,13 @@ struct NewmarkStepper {
     /// The step size the factorized S belongs to (linear time-invariant models only).
     s_for_h: f64,
     newton: u64,
+    residuals: u64,
 }
 
 impl NewmarkStepper {
     /// g = D q' + K q + f_nl into `self.g` (current state, `current`) or `self.g_new`.
     fn internal(&mut self, pb: &Problem<'_>, t: f64, current: bool) {
+        self.residuals += 1;
         let n = self.a.len();
         let (q, v, out) = if current {
             (&self.x[..n], &self.x[n..], &mut self.g)
@@ -345,5 +348,6 @@ impl Stepper for NewmarkStepper {
     fn add_stats(&self, stats: &mut SolverStats) {
         stats.accepted_steps += self.i;
         stats.newton_iterations += self.newton;
+        stats.rhs_evaluations += self.residuals;
     }
 }

@@ -8,3 +8,4 @@
 //! Depends on `whirl-core`, `whirl-models` and `whirl-solvers`.
 
 pub mod paper;
+pub mod time_domain;

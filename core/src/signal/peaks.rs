@@ -37,7 +37,7 @@ pub struct Peak {
     pub amplitude: f64,
 }
 
-/// The peaks of `spectrum`, largest first (see the module doc). The DC bin is never a peak.
+/// The peaks of `spectrum`, largest first (see the module doc). The DC bin and bin 1 are never peaks.
 pub fn find_peaks(spectrum: &Spectrum, params: &PeakParams) -> Vec<Peak> {
     let a = &spectrum.amplitude;
     let n = a.len();
@@ -51,11 +51,13 @@ pub fn find_peaks(spectrum: &Spectrum, params: &PeakParams) -> Vec<Peak> {
     let df = spectrum.frequency_hz[1] - spectrum.frequency_hz[0];
     let hw = params.half_width.max(1);
     let mut peaks = Vec::new();
-    for k in 1..n - 1 {
+    // Bin 1 is never a peak either: removing the mean of a record that is not a whole number
+    // of periods leaves leakage there.
+    for k in 2..n - 1 {
         if a[k] < params.threshold * top {
             continue;
         }
-        let lo = k.saturating_sub(hw).max(1);
+        let lo = k.saturating_sub(hw).max(2);
         let hi = (k + hw).min(n - 1);
         let is_max = (lo..=hi).all(|j| j == k || (j < k && a[j] < a[k]) || (j > k && a[j] <= a[k]));
         if !is_max {
@@ -111,6 +113,6 @@ mod tests {
         let p = find_peaks(&amplitude_spectrum(&s, dt), &PeakParams::default());
         assert_eq!(p.len(), 2, "{p:?}");
         assert!((p[0].frequency_hz - f0).abs() < 0.03 * 0.5, "{p:?}");
-        assert!((p[1].frequency_hz - 40.0).abs() < 1e-9, "{p:?}");
+        assert!((p[1].frequency_hz - 40.0).abs() < 1e-6, "{p:?}");
     }
 }

@@ -6,11 +6,15 @@
 //!
 //! 1. **periodic (k points)**: the points fall into `k <= max_period` clusters of diameter
 //!    `point_tolerance` (relative), each visited at least twice;
-//! 2. **quasi-periodic (m closed curves)**: for the smallest `m <= max_curves` such that every
+//! 2. **quasi-periodic (m closed curves)**: for a count `m <= max_curves` such that every
 //!    subsequence of every m-th point (points j, j+m, j+2m, ...) lies on a closed curve: in the
 //!    plane of its two principal components, the points sorted by angle around their centroid
-//!    cover the full turn (no angular gap above `max_angle_gap`) and their radius changes by
-//!    at most `max_radius_jump` (relative to the largest radius) between angular neighbours;
+//!    cover the full turn (no angular gap above `max_angle_gap`) and their radius, as a function
+//!    of the angle, is smooth: its total variation around the turn is at most `max_variation`
+//!    times its range `r_max - r_min` (an ellipse scores 4; interleaved curves or a cloud
+//!    score in proportion to the number of points), and the polygon through them in angular
+//!    order is at most 1.5 times the circumference of their largest radius. Of the counts that
+//!    pass, the smallest whose worst score is within 1.5 times the best is reported;
 //! 3. **unclassified** otherwise (too few points, a cloud, or a curve that is not star-shaped
 //!    in its principal plane), with the reason.
 
@@ -81,9 +85,9 @@ pub struct VerdictParams {
     pub min_curve_points: usize,
     /// Largest angular gap along a curve (rad, default pi/2).
     pub max_angle_gap: f64,
-    /// Largest radius change between angular neighbours, relative to the largest radius
-    /// (default 0.25).
-    pub max_radius_jump: f64,
+    /// Largest total variation of the radius around a curve, relative to its range
+    /// `max(r_max - r_min, 0.05 r_max)` (default 8).
+    pub max_variation: f64,
 }
 
 impl Default for VerdictParams {
@@ -94,7 +98,7 @@ impl Default for VerdictParams {
             max_curves: 8,
             min_curve_points: 12,
             max_angle_gap: PI / 2.0,
-            max_radius_jump: 0.25,
+            max_variation: 8.0,
         }
     }
 }
@@ -165,7 +169,7 @@ fn principal_plane(pts: &[&Vec<f64>], mean: &[f64]) -> [Vec<f64>; 2] {
 }
 
 /// Whether the points lie on one closed curve (see the module doc); `Err` says why not.
-fn closed_curve(pts: &[&Vec<f64>], params: &VerdictParams) -> Result<(), String> {
+fn closed_curve(pts: &[&Vec<f64>], params: &VerdictParams) -> Result<f64, String> {
     let d = pts[0].len();
     let mean: Vec<f64> = (0..d)
         .map(|i| pts.iter().map(|p| p[i]).sum::<f64>() / pts.len() as f64)
@@ -184,9 +188,11 @@ fn closed_curve(pts: &[&Vec<f64>], params: &VerdictParams) -> Result<(), String>
         .collect();
     polar.sort_by(|a, b| a.0.total_cmp(&b.0));
     let rmax = polar.iter().map(|p| p.1).fold(0.0, f64::max);
+    let rmin = polar.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
     let n = polar.len();
     let mut gap: f64 = 0.0;
-    let mut jump: f64 = 0.0;
+    let mut variation = 0.0;
+    let mut length = 0.0;
     for i in 0..n {
         let (a, b) = (polar[i], polar[(i + 1) % n]);
         let da = if i + 1 == n {
@@ -195,7 +201,14 @@ fn closed_curve(pts: &[&Vec<f64>], params: &VerdictParams) -> Result<(), String>
             b.0 - a.0
         };
         gap = gap.max(da);
-        jump = jump.max((b.1 - a.1).abs());
+        variation += (b.1 - a.1).abs();
+        let (xa, ya, xb, yb) = (
+            a.1 * a.0.cos(),
+            a.1 * a.0.sin(),
+            b.1 * b.0.cos(),
+            b.1 * b.0.sin(),
+        );
+        length += (xb - xa).hypot(yb - ya);
     }
     if gap > params.max_angle_gap {
         return Err(format!(
@@ -203,13 +216,19 @@ fn closed_curve(pts: &[&Vec<f64>], params: &VerdictParams) -> Result<(), String>
             gap.to_degrees()
         ));
     }
-    if jump > params.max_radius_jump * rmax {
+    let score = variation / (rmax - rmin).max(0.05 * rmax);
+    if score > params.max_variation {
         return Err(format!(
-            "the radius jumps by {:.2} of its largest value between angular neighbours (a cloud or several curves)",
-            jump / rmax
+            "the radius around the centroid varies {score:.1} times its range (a cloud or several curves)"
         ));
     }
-    Ok(())
+    if length > 1.5 * 2.0 * PI * rmax {
+        return Err(format!(
+            "the points in angular order make a polygon {:.1} times the circumference of their largest radius (a cloud)",
+            length / (2.0 * PI * rmax)
+        ));
+    }
+    Ok(score)
 }
 
 /// Classifies a Poincare section (see the module doc). `scale[i]` is the range of component
@@ -233,7 +252,11 @@ pub fn classify(points: &[Vec<f64>], scale: &[f64], params: &VerdictParams) -> V
         return Verdict::Periodic { points: k };
     }
     let mut last_reason = String::new();
+    // Score every curve count; take the smallest count whose score is within 1.5 times the
+    // best (splitting one curve into m subsequences scores about the same as the whole).
+    let mut scores: Vec<(usize, f64)> = Vec::new();
     for m in 1..=params.max_curves {
+        let mut worst = 0.0f64;
         let mut ok = true;
         for j in 0..m {
             let sub: Vec<Vec<f64>> = scaled.iter().skip(j).step_by(m).cloned().collect();
@@ -247,18 +270,25 @@ pub fn classify(points: &[Vec<f64>], scale: &[f64], params: &VerdictParams) -> V
                 break;
             }
             let pts: Vec<&Vec<f64>> = r.iter().map(|&i| &sub[i]).collect();
-            if let Err(e) = closed_curve(&pts, params) {
-                ok = false;
-                last_reason = format!("{k} distinct points; as {m} curve(s): {e}");
-                break;
+            match closed_curve(&pts, params) {
+                Ok(score) => worst = worst.max(score),
+                Err(e) => {
+                    ok = false;
+                    last_reason = format!("{k} distinct points; as {m} curve(s): {e}");
+                    break;
+                }
             }
         }
         if ok {
-            return Verdict::QuasiPeriodic {
-                curves: m,
-                points: k,
-            };
+            scores.push((m, worst));
         }
+    }
+    if let Some(best) = scores.iter().map(|s| s.1).reduce(f64::min) {
+        let m = scores.iter().find(|s| s.1 <= 1.5 * best).map_or(1, |s| s.0);
+        return Verdict::QuasiPeriodic {
+            curves: m,
+            points: k,
+        };
     }
     Verdict::Unclassified {
         reason: last_reason,

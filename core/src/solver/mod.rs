@@ -43,7 +43,8 @@ pub struct SolverStats {
     pub solver: String,
     pub accepted_steps: u64,
     pub rejected_steps: u64,
-    /// Evaluations of the first-order right-hand side `f(t, x)` (each one model evaluation).
+    /// Evaluations of the first-order right-hand side `f(t, x)`, or of the residual for
+    /// second-order solvers (each one evaluation of the model's forcing and forces).
     pub rhs_evaluations: u64,
     /// Evaluations of the nonlinear-force Jacobians.
     pub jacobian_evaluations: u64,
@@ -242,8 +243,8 @@ pub fn integrate(
         }
     }
     stepper.add_stats(&mut stats);
-    stats.rhs_evaluations = problem.rhs_evaluations();
-    stats.jacobian_evaluations = problem.jacobian_evaluations();
+    stats.rhs_evaluations += problem.rhs_evaluations();
+    stats.jacobian_evaluations += problem.jacobian_evaluations();
     if stats.accepted_steps == 0 {
         stats.h_min_used = 0.0;
     }

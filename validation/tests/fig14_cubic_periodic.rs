@@ -1,0 +1,124 @@
+//! Fig. 14 (spec section 6): cubic bearings K1 = 1e8 N/m, K3 = 1e16 N/m^3, zeta = 0.005,
+//! unbalance at 1000 rpm. Periodic: the Poincare map is one point; FFT peaks at fs = 16.665 Hz
+//! and 3 fs = 49.996 Hz (the paper's readings; exactly 50/3 and 50 Hz here). The three
+//! integrators agree on the steady-state amplitude to 1e-5.
+//!
+//! Settling run: dopri5 (rtol 1e-10, atol 1e-14) from the linear part's steady state to
+//! t = 24 s = 400 revolutions; the recorded window is the last 4.8 s (80 revolutions, a whole
+//! number of periods: every harmonic of fs on an FFT bin). Cross-solver: each solver restarts
+//! from the state at t = 24 s (the unbalance phase is the same at t = 0) and runs 0.6 s
+//! (10 revolutions); amplitude = max over samples (every 1e-5 s, dense output) of the disk
+//! radius sqrt(x^2 + y^2).
+
+use whirl_core::signal::Verdict;
+use whirl_core::solver::{time_response, InitialState, Solver, TimeResponse, TimeResponseParams};
+use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
+use whirl_validation::time_domain::fig14;
+
+fn dopri5() -> Box<dyn Solver> {
+    Box::new(Dopri5Params {
+        rtol: 1e-10,
+        atol: 1e-14,
+        ..Default::default()
+    })
+}
+
+fn settle() -> TimeResponse {
+    let model = fig14().unwrap();
+    time_response(
+        model.as_ref(),
+        &TimeResponseParams {
+            t_end: 24.0,
+            output_from: 19.2,
+            output_step: 1e-4,
+            initial_state: InitialState::LinearSteadyState,
+            solver: dopri5(),
+            peaks: Default::default(),
+            verdict: Default::default(),
+        },
+    )
+    .unwrap()
+}
+
+fn amplitude(r: &TimeResponse) -> f64 {
+    let (x, y) = (
+        r.history.column("x").unwrap(),
+        r.history.column("y").unwrap(),
+    );
+    x.iter()
+        .zip(y)
+        .map(|(a, b)| a.hypot(*b))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn fig14_periodic_with_fs_and_3fs_and_solvers_agree() {
+    let r = settle();
+    println!(
+        "settling run: {:?}\nverdict: {}",
+        r.stats,
+        r.verdict.describe()
+    );
+    assert_eq!(r.verdict, Verdict::Periodic { points: 1 });
+    let peaks = r.peaks_of("x");
+    println!("x peaks: {peaks:?}");
+    let fs = 1000.0 / 60.0;
+    assert!((peaks[0].frequency_hz - fs).abs() < 0.02, "{peaks:?}");
+    assert!((peaks[1].frequency_hz - 3.0 * fs).abs() < 0.02, "{peaks:?}");
+    assert!((peaks[0].frequency_hz - 16.665).abs() < 0.02);
+    assert!((peaks[1].frequency_hz - 49.996).abs() < 0.02);
+
+    // Restart every solver from the settled state.
+    let n = r.history.rows() - 1;
+    let q: Vec<f64> = ["x", "y", "z", "theta_x", "theta_y"]
+        .iter()
+        .map(|c| r.history.column(c).unwrap()[n])
+        .collect();
+    let qd: Vec<f64> = ["x_dot", "y_dot", "z_dot", "theta_x_dot", "theta_y_dot"]
+        .iter()
+        .map(|c| r.history.column(c).unwrap()[n])
+        .collect();
+    assert!((r.history.column("t").unwrap()[n] - 24.0).abs() < 1e-12);
+    let model = fig14().unwrap();
+    let mut amps = Vec::new();
+    let solvers: Vec<(Box<dyn Solver>, &str)> = vec![
+        (dopri5(), "dopri5 rtol 1e-10"),
+        (Box::new(Rk4Params { step: 2e-5 }), "rk4 h = 2e-5 s"),
+        (Box::new(NewmarkParams::new(1e-5)), "newmark h = 1e-5 s"),
+    ];
+    for (solver, label) in solvers {
+        let rr = time_response(
+            model.as_ref(),
+            &TimeResponseParams {
+                t_end: 0.6,
+                output_from: 0.0,
+                output_step: 1e-5,
+                initial_state: InitialState::State {
+                    q: q.clone(),
+                    qd: qd.clone(),
+                },
+                solver,
+                peaks: Default::default(),
+                verdict: Default::default(),
+            },
+        )
+        .unwrap();
+        let a = amplitude(&rr);
+        println!(
+            "{label}: amplitude {a:.10e} m, {} steps, {} rhs, {} jacobians, {} newton iterations",
+            rr.stats.accepted_steps,
+            rr.stats.rhs_evaluations,
+            rr.stats.jacobian_evaluations,
+            rr.stats.newton_iterations
+        );
+        amps.push((label, a));
+    }
+    let a0 = amps[0].1;
+    for (label, a) in &amps {
+        let rel = (a - a0).abs() / a0;
+        println!("{label}: relative difference to dopri5 {rel:.2e}");
+        assert!(rel < 1e-5, "{label}: {rel}");
+    }
+    // The settled amplitude is the one of the settling run's window.
+    assert!((amplitude(&r) - a0).abs() / a0 < 1e-3);
+}
