@@ -283,3 +283,67 @@ fn solvers_parse_from_config() {
         .to_string();
     assert!(e.contains("rtoll"), "{e}");
 }
+
+/// The time_response analysis: bad parameters are named, a diverging run is a solver error
+/// naming the solver and the time, and a good run fills every table.
+#[test]
+fn time_response_errors_and_tables() {
+    use whirl_core::solver::{time_response, InitialState, TimeResponseParams};
+    let params = |solver: Box<dyn Solver>, t_end: f64, from: f64, step: f64| TimeResponseParams {
+        t_end,
+        output_from: from,
+        output_step: step,
+        initial_state: InitialState::State {
+            q: vec![1.0],
+            qd: vec![0.0],
+        },
+        solver,
+        peaks: Default::default(),
+        verdict: Default::default(),
+    };
+    let m = oscillator();
+    let d5 = || -> Box<dyn Solver> { Box::new(Dopri5Params::default()) };
+    for (p, field) in [
+        (params(d5(), 1.0, 2.0, 0.01), "output_from"),
+        (params(d5(), 1.0, 0.0, 0.0), "output_step"),
+        (params(d5(), 0.0, 0.0, 0.01), "t_end"),
+        (
+            params(Box::new(Rk4Params { step: -1.0 }), 1.0, 0.0, 0.01),
+            "solver.step",
+        ),
+    ] {
+        let e = time_response(&m, &p).unwrap_err().to_string();
+        assert!(e.starts_with(field), "{e}");
+    }
+    let mut wrong = params(d5(), 1.0, 0.0, 0.01);
+    wrong.initial_state = InitialState::State {
+        q: vec![1.0, 2.0],
+        qd: vec![0.0],
+    };
+    assert!(time_response(&m, &wrong)
+        .unwrap_err()
+        .to_string()
+        .starts_with("initial_state"));
+    let stiff = Oscillator::damped(1.0, 0.0, 1e8);
+    let e = time_response(
+        &stiff,
+        &params(Box::new(Rk4Params { step: 0.01 }), 100.0, 0.0, 0.01),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, Error::Solver { ref solver, t, .. } if solver == "rk4" && t > 0.0),
+        "{e}"
+    );
+
+    let r = time_response(&m, &params(d5(), 2.0, 1.0, 0.01)).unwrap();
+    assert_eq!(r.history.columns, ["t", "q0", "q0_dot"]);
+    assert_eq!(r.history.rows(), 101);
+    assert_eq!(r.spectrum.columns, ["frequency_hz", "q0", "q0_dot"]);
+    assert_eq!(r.poincare.rows(), 0);
+    let (q, _) = m.exact_damped(1.0, 0.0, 1.5);
+    let k = 50;
+    assert!((r.history.column("t").unwrap()[k] - 1.5).abs() < 1e-12);
+    assert!((r.history.column("q0").unwrap()[k] - q).abs() < 1e-5);
+    let json = serde_json::to_string(&r.summary()).unwrap();
+    assert!(json.contains("\"rhs_evaluations\""), "{json}");
+}

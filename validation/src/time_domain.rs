@@ -146,3 +146,116 @@ impl ModelFile {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use whirl_core::faer::Mat;
+
+    const EXAMPLES: [(&str, &str); 6] = [
+        ("paper_fig5", include_str!("../../examples/paper_fig5.toml")),
+        ("paper_fig6", include_str!("../../examples/paper_fig6.toml")),
+        (
+            "paper_fig13",
+            include_str!("../../examples/paper_fig13.toml"),
+        ),
+        (
+            "paper_fig14",
+            include_str!("../../examples/paper_fig14.toml"),
+        ),
+        (
+            "paper_fig15",
+            include_str!("../../examples/paper_fig15.toml"),
+        ),
+        (
+            "paper_fig16",
+            include_str!("../../examples/paper_fig16.toml"),
+        ),
+    ];
+
+    fn library(name: &str) -> Box<dyn Model> {
+        match name {
+            "paper_fig5" => fig5(),
+            "paper_fig6" => fig6(),
+            "paper_fig13" => fig13(FIG13_BEARINGS[0].0, FIG13_BEARINGS[0].1),
+            "paper_fig14" => fig14(),
+            "paper_fig15" => fig15(),
+            "paper_fig16" => fig16(),
+            _ => unreachable!(),
+        }
+        .unwrap()
+    }
+
+    /// Each example parses into the model and excitations of the library case (same matrices,
+    /// forcing and nonlinear force at sample times and states) and one valid time_response.
+    #[test]
+    fn examples_parse_into_the_library_cases() {
+        for (name, text) in EXAMPLES {
+            let file = ModelFile::parse(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let m = file.build().unwrap_or_else(|e| panic!("{name}: {e}"));
+            let l = library(name);
+            assert_eq!(m.excitations().len(), l.excitations().len(), "{name}");
+            assert_eq!(m.is_linear(), l.is_linear(), "{name}");
+            let q = [3e-5, -2e-5, 1e-5, 4e-5, -6e-5];
+            let qd = [1e-3, 2e-3, -1e-3, 3e-3, 0.0];
+            for t in [0.0, 0.0371, 1.234] {
+                let mut fa = [0.0; 5];
+                let mut fb = [0.0; 5];
+                m.forcing(t, &mut fa);
+                l.forcing(t, &mut fb);
+                assert_eq!(fa, fb, "{name} forcing at {t}");
+                m.nonlinear_force(t, &q, &qd, &mut fa);
+                l.nonlinear_force(t, &q, &qd, &mut fb);
+                assert_eq!(fa, fb, "{name} f_nl at {t}");
+                type Eval = fn(&dyn Model, f64, whirl_core::faer::MatMut<'_, f64>);
+                let evals: [Eval; 4] = [
+                    |m, t, o| m.mass(t, o),
+                    |m, t, o| m.damping(t, o),
+                    |m, t, o| m.gyroscopic(t, o),
+                    |m, t, o| m.stiffness(t, o),
+                ];
+                for e in evals {
+                    let (mut a, mut b) = (Mat::<f64>::zeros(5, 5), Mat::<f64>::zeros(5, 5));
+                    e(m.as_ref(), t, a.as_mut());
+                    e(l.as_ref(), t, b.as_mut());
+                    assert_eq!(a, b, "{name} matrices at {t}");
+                }
+            }
+            let tr = file
+                .time_responses()
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(tr.len(), 1, "{name}");
+            assert_eq!(tr[0].0, "orbit");
+            assert_eq!(tr[0].1.solver.name(), "dopri5");
+        }
+    }
+
+    /// A time_response entry with a bad field names it.
+    #[test]
+    fn bad_time_response_fields_are_named() {
+        let base = EXAMPLES[0].1;
+        for (from, to, field) in [
+            (
+                "output_step = 1.0e-4",
+                "output_step = 0.0",
+                "analyses[0].output_step",
+            ),
+            (
+                "output_from = 0.0",
+                "output_from = 1.0",
+                "analyses[0].output_from",
+            ),
+            ("t_end = 0.3", "t_end = -0.3", "analyses[0].t_end"),
+            ("rtol = 1.0e-10", "rtol = 0.0", "analyses[0].solver.rtol"),
+        ] {
+            let text = base.replace(from, to);
+            assert_ne!(text, base, "{from}");
+            let e = ModelFile::parse(&text)
+                .unwrap()
+                .time_responses()
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(field), "{e}");
+        }
+    }
+}

@@ -122,3 +122,67 @@ fn fig14_periodic_with_fs_and_3fs_and_solvers_agree() {
     // The settled amplitude is the one of the settling run's window.
     assert!((amplitude(&r) - a0).abs() / a0 < 1e-3);
 }
+
+/// The rhs-evaluation count of Hairer's dopri5.f (through scipy's `integrate.ode('dopri5')`)
+/// on this case: from rest, 2 s, rtol 1e-9, atol 1e-12. Recorded by
+/// `/work/venv/bin/python benches/scipy/fig14.py > validation/data/fig14_scipy_dopri5.json`
+/// (scipy 1.17.1, numpy; same right-hand side written in Python).
+const HAIRER_RHS_EVALUATIONS: u64 = 44336;
+
+/// whirl's dopri5 takes Hairer's step sequence: evaluations within 2% of dopri5.f on the
+/// same problem and tolerances, and the same final state.
+#[test]
+fn fig14_dopri5_evaluations_match_hairer() {
+    let model = fig14().unwrap();
+    let solver = Dopri5Params {
+        rtol: 1e-9,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    struct Last(Vec<f64>);
+    impl whirl_core::solver::Observer for Last {
+        fn accepted(&mut self, _: f64, _: f64, x: &[f64]) {
+            self.0.copy_from_slice(x);
+        }
+    }
+    let mut last = Last(vec![0.0; 10]);
+    let stats = whirl_core::solver::integrate(
+        &solver,
+        model.as_ref(),
+        0.0,
+        &[0.0; 10],
+        2.0,
+        &mut [&mut last],
+    )
+    .unwrap();
+    let rel = (stats.rhs_evaluations as f64 - HAIRER_RHS_EVALUATIONS as f64).abs()
+        / HAIRER_RHS_EVALUATIONS as f64;
+    println!(
+        "whirl dopri5: {} rhs evaluations ({} accepted, {} rejected steps, {:.4} s wall); dopri5.f: {HAIRER_RHS_EVALUATIONS}; difference {:.3}%",
+        stats.rhs_evaluations,
+        stats.accepted_steps,
+        stats.rejected_steps,
+        stats.wall_time_s,
+        100.0 * rel
+    );
+    assert!(rel < 0.02, "{rel}");
+    let recorded: serde_json::Value =
+        serde_json::from_str(include_str!("../data/fig14_scipy_dopri5.json")).unwrap();
+    assert_eq!(
+        recorded["rhs_evaluations"].as_u64(),
+        Some(HAIRER_RHS_EVALUATIONS)
+    );
+    let xf: Vec<f64> = recorded["x_final"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (i, (a, b)) in last.0.iter().zip(&xf).enumerate() {
+        let scale = if i < 5 { 6e-5 } else { 6e-5 * 104.7 };
+        assert!(
+            (a - b).abs() < 1e-5 * scale,
+            "component {i}: whirl {a:e}, dopri5.f {b:e}"
+        );
+    }
+}
