@@ -347,3 +347,62 @@ fn time_response_errors_and_tables() {
     let json = serde_json::to_string(&r.summary()).unwrap();
     assert!(json.contains("\"rhs_evaluations\""), "{json}");
 }
+
+/// dopri5's stiffness detection (as in dopri5.f) is reported as a warning, not ignored: a
+/// heavily damped stiff mode (eigenvalues -10 and -1e5) pins the step at the stability limit.
+#[test]
+fn dopri5_reports_stiffness() {
+    let m = Oscillator::damped(1.0, 1e5 + 10.0, 1e6);
+    let s = Dopri5Params {
+        rtol: 1e-6,
+        atol: 1e-9,
+        ..Default::default()
+    };
+    let st = integrate(&s, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap();
+    println!("{st:?}");
+    assert!(
+        st.warnings.iter().any(|w| w.contains("stiff")),
+        "{:?}",
+        st.warnings
+    );
+    // A non-stiff run says nothing.
+    let st = integrate(&s, &oscillator(), 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap();
+    assert!(st.warnings.is_empty());
+}
+
+/// Dense output between steps: dopri5's 4th-order interpolant and rk4's / newmark's Hermite
+/// interpolants against the exact solution on a grid finer than the steps.
+#[test]
+fn dense_output_between_steps() {
+    use whirl_core::solver::Sampler;
+    let m = oscillator();
+    let cases: Vec<(Box<dyn Solver>, f64)> = vec![
+        (
+            Box::new(Dopri5Params {
+                rtol: 1e-10,
+                atol: 1e-12,
+                ..Default::default()
+            }),
+            1e-8,
+        ),
+        (Box::new(Rk4Params { step: 1e-3 }), 1e-9),
+        (Box::new(NewmarkParams::new(1e-4)), 1e-6),
+    ];
+    for (s, tol) in cases {
+        let mut grid = Sampler::uniform(0.0, T, 1.234e-4);
+        let st = integrate(s.as_ref(), &m, 0.0, &[1.0, 0.0], T, &mut [&mut grid]).unwrap();
+        assert_eq!(grid.states.len(), grid.times().len());
+        let worst = grid
+            .times()
+            .iter()
+            .zip(&grid.states)
+            .map(|(t, x)| (x[0] - m.exact_damped(1.0, 0.0, *t).0).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{}: {} steps, dense-output error {worst:e}",
+            s.name(),
+            st.accepted_steps
+        );
+        assert!(worst < tol, "{}: {worst}", s.name());
+    }
+}
