@@ -8,9 +8,10 @@
 //! one of six phases: six families of 35 points. dopri5 (rtol 1e-10, atol 1e-14) from the
 //! linear part's steady state to 66 s; window the last 36 s (420 revolutions).
 //!
-//! What the verdict sees (asserted): on the full state `[q, q']` six closed curves. On the
-//! left bearing's (x, y) alone it is reported too (printed, not asserted): in that plane the
-//! six families overlap.
+//! What the verdict sees (asserted): on the full state `[q, q']` six closed curves (210
+//! distinct points), and on the left bearing's phase-space section (x, y, x', y') six closed
+//! curves too. On the left bearing's displacements (x, y) alone the six families overlap and
+//! the classifier's count is not meaningful (it reports 7; printed, asserted only "not periodic").
 
 use whirl_core::signal::{classify, Verdict};
 use whirl_core::solver::{time_response, InitialState, TimeResponseParams};
@@ -59,6 +60,33 @@ fn fig16_six_closed_curves() {
         .collect();
     let left = classify(&pts, &scale, &Default::default());
     println!("left bearing (x, y) verdict: {}", left.describe());
+    // The left bearing's phase-space section: deflections and their rates
+    // (x_left = x - Ll theta_y, y_left = y + Ll theta_x, spec section 4).
+    let table_rows = |t: &whirl_core::signal::Table| -> Vec<Vec<f64>> {
+        let c = |n: &str| t.column(n).unwrap();
+        let (xd, yd, txd, tyd) = (c("x_dot"), c("y_dot"), c("theta_x_dot"), c("theta_y_dot"));
+        (0..t.rows())
+            .map(|k| {
+                vec![
+                    c("x_left")[k],
+                    c("y_left")[k],
+                    xd[k] - 0.33 * tyd[k],
+                    yd[k] + 0.33 * txd[k],
+                ]
+            })
+            .collect()
+    };
+    let hist = table_rows(&r.history);
+    let scale4: Vec<f64> = (0..4)
+        .map(|i| {
+            let (lo, hi) = hist
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(l, h), p| (l.min(p[i]), h.max(p[i])));
+            hi - lo
+        })
+        .collect();
+    let left4 = classify(&table_rows(&r.poincare), &scale4, &Default::default());
+    println!("left bearing (x, y, x', y') verdict: {}", left4.describe());
     println!("left bearing x peaks: {:?}", r.peaks_of("x_left"));
     assert_eq!(r.poincare.rows(), 421); // t = 30 s and 66 s are both revolution times
     assert_eq!(
@@ -69,4 +97,9 @@ fn fig16_six_closed_curves() {
         }
     );
     assert!(!matches!(left, Verdict::Periodic { .. }));
+    assert!(
+        matches!(left4, Verdict::QuasiPeriodic { curves: 6, .. }),
+        "{}",
+        left4.describe()
+    );
 }

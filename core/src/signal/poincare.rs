@@ -14,7 +14,8 @@
 //!    times its range `r_max - r_min` (an ellipse scores 4; interleaved curves or a cloud
 //!    score in proportion to the number of points), and the polygon through them in angular
 //!    order is at most 1.5 times the circumference of their largest radius. Of the counts that
-//!    pass, the smallest whose worst score is within 1.5 times the best is reported;
+//!    pass, the best-scoring one (worst curve's score) is reported, or its smallest divisor
+//!    scoring within 1.5 times it (one curve split into m subsequences scores alike);
 //! 3. **unclassified** otherwise (too few points, a cloud, or a curve that is not star-shaped
 //!    in its principal plane), with the reason.
 
@@ -283,8 +284,13 @@ pub fn classify(points: &[Vec<f64>], scale: &[f64], params: &VerdictParams) -> V
             scores.push((m, worst));
         }
     }
-    if let Some(best) = scores.iter().map(|s| s.1).reduce(f64::min) {
-        let m = scores.iter().find(|s| s.1 <= 1.5 * best).map_or(1, |s| s.0);
+    if let Some(&(m_best, best)) = scores.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+        // Splitting c curves into m = j c subsequences scores about as well as c itself: take
+        // the smallest divisor of the best count that scores within 1.5 times the best.
+        let m = scores
+            .iter()
+            .find(|s| m_best % s.0 == 0 && s.1 <= 1.5 * best)
+            .map_or(m_best, |s| s.0);
         return Verdict::QuasiPeriodic {
             curves: m,
             points: k,
