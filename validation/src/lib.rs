@@ -10,3 +10,4 @@
 pub mod hb_cases;
 pub mod paper;
 pub mod rapier;
+pub mod time_domain;
