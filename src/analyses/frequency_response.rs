@@ -1,0 +1,267 @@
+//! `type = "frequency_response"`: `A_max / X0` of the disk and every bearing versus the
+//! frequency of one base excitation, at several rotor speeds (paper Figs. 7-9, 11-12).
+//!
+//! The numerics are [`whirl_core::analysis::sweep::frequency_response`]: one steady-state solve
+//! (spec section 4, Eq. 46-47) per speed and frequency, `A_max = max over a cycle of
+//! sqrt(x^2 + y^2)` in closed form, divided by the excitation's amplitude X0. The sweep replaces
+//! the excitation's own frequency (`frequency_ratio`, `frequency_hz`, ...) by each swept one.
+//!
+//! Outputs: `<name>.csv` with `speed_rpm, frequency_hz, amax_disk, amax_<bearing>...`;
+//! `<name>.svg`/`.png`, one panel per point, one curve per speed, log y axis; the peaks
+//! (strict local maxima of each curve) in `summary.json`.
+
+use super::{AnalysisOutput, Context};
+use crate::output::{num, Csv};
+use crate::plot::{self, Figure, Legend, Panel, Series};
+use crate::progress::Progress;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+use whirl_core::analysis::sweep::{frequency_response, peaks};
+use whirl_core::error::require_positive;
+use whirl_core::{units, Error, Model, Result, Values};
+
+/// The `[[analyses]]` table of `type = "frequency_response"`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrequencyResponse {
+    /// Names the output files and the summary entry.
+    pub name: String,
+    /// Index into `[[excitations]]` (0 is the first) of the harmonic base excitation to sweep.
+    pub excitation: usize,
+    /// Excitation frequencies (Hz), each > 0: a list or `{ start, stop, step }`.
+    pub frequency_hz: Values,
+    /// Rotor speeds (rpm): a list or `{ start, stop, step }`.
+    pub speeds_rpm: Values,
+}
+
+impl FrequencyResponse {
+    fn check(&self, field: &str, model: &dyn Model) -> Result<(Vec<f64>, Vec<f64>)> {
+        let n = model.excitations().len();
+        if self.excitation >= n {
+            return Err(Error::invalid(
+                format!("{field}.excitation"),
+                match n {
+                    0 => format!(
+                        "index {} is out of range: the config has no [[excitations]]",
+                        self.excitation
+                    ),
+                    _ => format!(
+                        "index {} is out of range: the config has {n} [[excitations]] (indices 0..={})",
+                        self.excitation,
+                        n - 1
+                    ),
+                },
+            ));
+        }
+        let exc = &model.excitations()[self.excitation];
+        match exc.harmonic(model.speed()) {
+            None => {
+                return Err(Error::invalid(
+                    format!("{field}.excitation"),
+                    format!(
+                        "excitations[{}] ({}) is not harmonic",
+                        self.excitation,
+                        exc.describe()
+                    ),
+                ))
+            }
+            Some(h) if h.amplitude == 0.0 => {
+                return Err(Error::invalid(
+                    format!("{field}.excitation"),
+                    format!(
+                        "excitations[{}] has amplitude 0: the response cannot be divided by it",
+                        self.excitation
+                    ),
+                ))
+            }
+            Some(_) => {}
+        }
+        let fname = format!("{field}.frequency_hz");
+        let freqs = self.frequency_hz.values(&fname)?;
+        for (i, f) in freqs.iter().enumerate() {
+            require_positive(&format!("{fname}[{i}]"), *f)?;
+        }
+        let speeds = self.speeds_rpm.values(&format!("{field}.speeds_rpm"))?;
+        Ok((freqs, speeds))
+    }
+}
+
+#[typetag::serde(name = "frequency_response")]
+impl super::Analysis for FrequencyResponse {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
+        self.check(field, model).map(|_| ())
+    }
+
+    fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        let (freqs_hz, speeds_rpm) = self.check(&self.name, model)?;
+        let freqs: Vec<f64> = freqs_hz.iter().map(|&f| units::hz_to_rad_s(f)).collect();
+        // One speed at a time so the progress bar can move; each sweep is parallel inside.
+        let mut bar = Progress::new(speeds_rpm.len() as u64, &self.name, ctx.progress);
+        let mut amax = Vec::with_capacity(speeds_rpm.len());
+        let mut points = Vec::new();
+        let mut notes = Vec::new();
+        let mut x0 = 1.0;
+        for &rpm in &speeds_rpm {
+            let r =
+                frequency_response(model, self.excitation, &freqs, &[units::rpm_to_rad_s(rpm)])?;
+            points = r.points;
+            notes = r.notes;
+            x0 = r.amplitude;
+            amax.extend(r.amax);
+            bar.inc(1);
+        }
+        bar.finish();
+        let exc = &model.excitations()[self.excitation];
+
+        let mut out = AnalysisOutput {
+            notes,
+            ..Default::default()
+        };
+        let mut header = vec!["speed_rpm".to_string(), "frequency_hz".to_string()];
+        header.extend(points.iter().map(|p| format!("amax_{p}")));
+        let mut csv = Csv::new(&header);
+        let mut row = Vec::with_capacity(header.len());
+        for (s, rpm) in speeds_rpm.iter().enumerate() {
+            for (j, f) in freqs_hz.iter().enumerate() {
+                row.clear();
+                row.push(*rpm);
+                row.push(*f);
+                row.extend(amax[s].iter().map(|curve| curve[j]));
+                csv.numbers(&row);
+            }
+        }
+        out.file(format!("{}.csv", self.name), csv.into_bytes());
+
+        // Peaks per speed and point.
+        let mut peak_list = Vec::new();
+        for (s, rpm) in speeds_rpm.iter().enumerate() {
+            let mut per_point = serde_json::Map::new();
+            for (p, name) in points.iter().enumerate() {
+                let curve = &amax[s][p];
+                let pk: Vec<Value> = peaks(curve)
+                    .into_iter()
+                    .map(|i| json!({ "frequency_hz": freqs_hz[i], "amax": curve[i] }))
+                    .collect();
+                per_point.insert(name.clone(), Value::Array(pk));
+            }
+            peak_list.push(json!({ "speed_rpm": rpm, "points": per_point }));
+        }
+        out.summary
+            .insert("excitation".into(), json!(self.excitation));
+        out.summary
+            .insert("excitation_description".into(), json!(exc.describe()));
+        out.summary.insert("amplitude".into(), json!(x0));
+        out.summary.insert("points".into(), json!(points));
+        out.summary.insert("speeds_rpm".into(), json!(speeds_rpm));
+        out.summary.insert(
+            "frequency_hz".into(),
+            json!({
+                "first": freqs_hz.first(),
+                "last": freqs_hz.last(),
+                "count": freqs_hz.len()
+            }),
+        );
+        out.summary.insert("peaks".into(), Value::Array(peak_list));
+
+        out.report.push(format!(
+            "{} speeds x {} frequencies ({} to {} Hz), points: {}",
+            speeds_rpm.len(),
+            freqs_hz.len(),
+            num(freqs_hz[0]),
+            num(*freqs_hz.last().unwrap_or(&0.0)),
+            points.join(", ")
+        ));
+        if let Some(disk) = points.first() {
+            for (s, rpm) in speeds_rpm.iter().enumerate() {
+                let pk: Vec<String> = peaks(&amax[s][0])
+                    .into_iter()
+                    .map(|i| format!("{:.2}", freqs_hz[i]))
+                    .collect();
+                out.report.push(format!(
+                    "{} rpm: {disk} peaks at {} Hz",
+                    num(*rpm),
+                    if pk.is_empty() {
+                        "(none)".to_string()
+                    } else {
+                        pk.join(", ")
+                    }
+                ));
+            }
+        }
+        if ctx.plots {
+            let (unit, what) = match exc.harmonic(model.speed()) {
+                Some(h) if h.dof.index() >= 3 => (
+                    "m/rad",
+                    format!("base {}, th0 = {} rad", h.dof.name(), num(h.amplitude)),
+                ),
+                Some(h) => (
+                    "-",
+                    format!("base {}, X0 = {} m", h.dof.name(), num(h.amplitude)),
+                ),
+                None => ("-", exc.describe()),
+            };
+            let fig = figure(
+                &self.name,
+                &what,
+                unit,
+                &freqs_hz,
+                &speeds_rpm,
+                &points,
+                &amax,
+            );
+            out.plot(&self.name, &fig)?;
+        }
+        Ok(out)
+    }
+}
+
+/// One panel per point (disk, then bearings), one curve per speed, log y axis.
+pub fn figure(
+    name: &str,
+    excitation: &str,
+    unit: &str,
+    freqs_hz: &[f64],
+    speeds_rpm: &[f64],
+    points: &[String],
+    amax: &[Vec<Vec<f64>>],
+) -> Figure {
+    let panels = points
+        .iter()
+        .enumerate()
+        .map(|(p, point)| {
+            let title = if p == 0 {
+                format!("{point}")
+            } else {
+                format!("bearing \"{point}\"")
+            };
+            let mut panel = Panel::new(
+                title,
+                "base excitation frequency (Hz)",
+                format!("A_max / X0 ({unit})"),
+            );
+            panel.log_y = true;
+            panel.legend = Legend::LowerRight;
+            panel.x_range = Some((freqs_hz[0], *freqs_hz.last().unwrap_or(&freqs_hz[0])));
+            for (s, rpm) in speeds_rpm.iter().enumerate() {
+                let pts = freqs_hz
+                    .iter()
+                    .zip(&amax[s][p])
+                    .map(|(f, a)| (*f, *a))
+                    .collect();
+                panel.series.push(
+                    Series::line(Some(format!("{} rpm", num(*rpm))), pts, plot::color(s)).width(2),
+                );
+            }
+            panel
+        })
+        .collect();
+    Figure::column(
+        Some(format!("Frequency response \"{name}\" ({excitation})")),
+        panels,
+        (1100, 420),
+    )
+}
