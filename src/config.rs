@@ -103,22 +103,174 @@ fn check_name(field: &str, name: &str) -> Result<()> {
     Ok(())
 }
 
-/// One line: `path:line:col: <table>: message`.
+/// One line: `path:line:col: <config path>: message`.
+///
+/// toml reports errors inside plugin tables (`typetag` buffers them) at the table's header,
+/// so for those the offending line is searched: the last line of the table whose removal
+/// changes the error (earlier lines can only change it into "missing field"; later ones cannot
+/// change it, since deserialization stops at the culprit).
 fn parse_error(text: &str, path: &str, e: &toml::de::Error) -> Error {
-    let message = one_line(e.message());
-    match e.span() {
-        Some(span) => {
-            let (line, col) = line_col(text, span.start);
-            let table = table_path(text, span.start);
-            let location = format!("{path}:{line}:{col}");
-            if table.is_empty() {
-                Error::invalid(location, message)
-            } else {
-                Error::invalid(location, format!("{table}: {message}"))
+    let raw = e.message().trim();
+    let message = friendly(&one_line(raw));
+    let Some(span) = e.span() else {
+        return Error::invalid(path, message);
+    };
+    let mut offset = span.start;
+    let mut key = None;
+    let at_header = strip_comment(line_at(text, span.start))
+        .trim_start()
+        .starts_with('[');
+    if at_header && !raw.starts_with("missing field") {
+        if let Some((off, k)) = find_culprit(text, span.start, raw) {
+            offset = off;
+            // "unknown field `k`" names the key itself; otherwise the key is the field.
+            if !raw.starts_with(&format!("unknown field `{k}`")) {
+                key = Some(k);
             }
         }
-        None => Error::invalid(path, message),
     }
+    let (line, col) = line_col(text, offset);
+    let mut table = table_path(text, offset);
+    if let Some(k) = key {
+        table = if table.is_empty() {
+            k
+        } else {
+            format!("{table}.{k}")
+        };
+    }
+    let location = format!("{path}:{line}:{col}");
+    if table.is_empty() {
+        Error::invalid(location, message)
+    } else {
+        Error::invalid(location, format!("{table}: {message}"))
+    }
+}
+
+/// serde's messages for whirl's untagged enums, said in config terms.
+fn friendly(message: &str) -> String {
+    match message {
+        "data did not match any variant of untagged enum Values" => {
+            "expected a list of numbers [a, b, ...] or a range { start = .., stop = .., step = .. }"
+                .into()
+        }
+        "data did not match any variant of untagged enum Coefficients" => {
+            "expected [x, y, z] (diagonal) or a 3x3 matrix [[..], [..], [..]] of numbers".into()
+        }
+        m => m.to_string(),
+    }
+}
+
+/// The line containing byte `offset`.
+fn line_at(text: &str, offset: usize) -> &str {
+    let offset = floor_char_boundary(text, offset.min(text.len()));
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    &text[start..end]
+}
+
+/// The key of a `key = value` line (not a header, comment or blank).
+fn line_key(line: &str) -> Option<String> {
+    let t = strip_comment(line).trim();
+    if t.is_empty() || t.starts_with('[') {
+        return None;
+    }
+    let (k, _) = t.split_once('=')?;
+    let k = k.trim().trim_matches('"');
+    (!k.is_empty()).then(|| k.to_string())
+}
+
+/// The header name of a `[a.b]` or `[[a.b]]` line.
+fn header_name(line: &str) -> Option<&str> {
+    let t = strip_comment(line).trim();
+    t.strip_prefix("[[")
+        .and_then(|s| s.strip_suffix("]]"))
+        .or_else(|| t.strip_prefix('[').and_then(|s| s.strip_suffix(']')))
+        .map(str::trim)
+}
+
+/// The offending line of an error reported at the header at `header_offset`: its byte offset
+/// and key (see [`parse_error`]).
+fn find_culprit(text: &str, header_offset: usize, message: &str) -> Option<(usize, String)> {
+    let header = header_name(line_at(text, header_offset))?.to_string();
+    let inside = format!("{header}.");
+    // Lines of the table: from the header to the next header outside it.
+    let mut lines = Vec::new();
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        let end = start + line.len();
+        if end > header_offset {
+            if start > header_offset {
+                // The next header outside this table, or the next element of its array.
+                if let Some(h) = header_name(line) {
+                    if h == header || !h.starts_with(&inside) {
+                        break;
+                    }
+                }
+            }
+            lines.push((start, line));
+        }
+        start = end;
+    }
+    // Remove one line at a time. Only the culprit's removal can give anything but the same
+    // error or "missing field `<its key>`"; a required field of a table processed before the
+    // culprit gives the latter too, so those are ranked by processing order below.
+    let remove = |skip: &[usize]| -> Option<std::result::Result<(), toml::de::Error>> {
+        let mut edited = String::with_capacity(text.len());
+        for (i, (_, line)) in lines.iter().enumerate() {
+            if i == 0 {
+                edited.push_str(&text[..lines[0].0]);
+            }
+            if skip.contains(&i) {
+                edited.push('\n');
+            } else {
+                edited.push_str(line);
+            }
+        }
+        let tail = lines.last().map_or(text.len(), |(o, l)| o + l.len());
+        edited.push_str(&text[tail..]);
+        if toml::from_str::<toml::Table>(&edited).is_err() {
+            return None; // part of a multi-line value: removing it breaks the syntax
+        }
+        Some(toml::from_str::<Config>(&edited).map(|_| ()))
+    };
+    let at = |i: usize| -> (usize, String) {
+        let (off, line) = lines[i];
+        let indent = line.len() - line.trim_start().len();
+        (off + indent, line_key(line).unwrap_or_default())
+    };
+    let mut ambiguous = Vec::new();
+    for (i, (_, line)) in lines.iter().enumerate() {
+        let Some(key) = line_key(line) else { continue };
+        if key == "type" {
+            continue;
+        }
+        match remove(&[i]) {
+            None => continue,
+            Some(Ok(())) => return Some(at(i)),
+            Some(Err(e2)) if e2.message().trim() == message => continue,
+            Some(Err(e2)) if e2.message().trim() == format!("missing field `{key}`") => {
+                ambiguous.push(i)
+            }
+            Some(Err(_)) => return Some(at(i)),
+        }
+    }
+    // Among the ambiguous ones the culprit is processed last: with two removed, the error is
+    // the missing field of the one processed first.
+    let mut best = *ambiguous.first()?;
+    let first_alone = |i: usize| {
+        remove(&[i])
+            .and_then(|r| r.err())
+            .map(|e| (e.message().trim().to_string(), e.span()))
+    };
+    for &x in &ambiguous[1..] {
+        let both = remove(&[best, x])
+            .and_then(|r| r.err())
+            .map(|e| (e.message().trim().to_string(), e.span()));
+        if both.is_some() && both == first_alone(best) {
+            best = x;
+        }
+    }
+    Some(at(best))
 }
 
 /// Collapses a multi-line message into one line.
@@ -143,8 +295,7 @@ fn floor_char_boundary(text: &str, mut i: usize) -> usize {
 }
 
 /// The dotted path of the table that contains byte `offset` (`model.bearings[1]`,
-/// `analyses[0]`), from the `[table]` / `[[array]]` headers above it, with the key of an
-/// inline table on the error's line appended (`model.bearings[1].law`). Empty at top level.
+/// `analyses[0]`), from the `[table]` / `[[array]]` headers above it. Empty at top level.
 /// A heuristic for messages only: it reads headers line by line and ignores quoting.
 fn table_path(text: &str, offset: usize) -> String {
     let offset = floor_char_boundary(text, offset.min(text.len()));
@@ -152,15 +303,11 @@ fn table_path(text: &str, offset: usize) -> String {
     // Count of [[array]] occurrences per full header name, to give indices.
     let mut counts: std::collections::HashMap<String, usize> = Default::default();
     let mut line_start = 0;
-    let mut error_line = "";
     for line in text.split_inclusive('\n') {
         let line_end = line_start + line.len();
         let t = strip_comment(line).trim();
         if line_start > offset {
             break;
-        }
-        if offset < line_end {
-            error_line = line;
         }
         if let Some(name) = t.strip_prefix("[[").and_then(|s| s.strip_suffix("]]")) {
             let name = name.trim().to_string();
@@ -173,20 +320,6 @@ fn table_path(text: &str, offset: usize) -> String {
             path = indexed(name.trim(), &counts);
         }
         line_start = line_end;
-    }
-    // An inline table on the error's line: `law = { ... }`.
-    let t = strip_comment(error_line).trim();
-    if let Some((key, value)) = t.split_once('=') {
-        if value.trim_start().starts_with('{') {
-            let key = key.trim();
-            if !key.is_empty() && !key.starts_with('[') {
-                if path.is_empty() {
-                    path = key.to_string();
-                } else {
-                    path = format!("{path}.{key}");
-                }
-            }
-        }
     }
     path
 }
@@ -224,7 +357,7 @@ mod tests {
         let at = |s: &str| text.find(s).unwrap();
         assert_eq!(table_path(text, at("mass")), "model");
         assert_eq!(table_path(text, at("name='a'")), "model.bearings[0]");
-        assert_eq!(table_path(text, at("law")), "model.bearings[1].law");
+        assert_eq!(table_path(text, at("law")), "model.bearings[1]");
         assert_eq!(table_path(text, at("name='c'")), "analyses[0]");
         assert_eq!(table_path(text, 0), "model");
         assert_eq!(line_col(text, at("law")), (6, 1));
@@ -240,5 +373,93 @@ mod tests {
             .starts_with("n: "));
         assert!(check_name("n", "summary").is_err());
         assert!(check_name("n", "").is_err());
+    }
+}
+
+#[cfg(test)]
+mod error_tests {
+    use super::*;
+
+    pub(super) const GOOD: &str = r#"
+[model]
+type = "rigid_rotor"
+mass = 5670.0
+diametral_inertia = 3550.0
+polar_inertia = 7100.0
+damping_ratio = 0.001
+
+[[model.bearings]]
+name = "left"
+position = -0.33
+law = { type = "linear", k = [1.0e8, 1.0e8, 1.0e8] }
+
+[[model.bearings]]
+name = "right"
+position = 0.67
+law = { type = "linear", k = [1.0e8, 1.0e8, 1.0e8] }
+
+[[analyses]]
+name = "c"
+type = "campbell"
+speeds_rpm = [0.0, 100.0]
+"#;
+
+    fn err(text: &str) -> String {
+        Config::parse(text, "f.toml").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn good_config_parses() {
+        let c = Config::parse(GOOD, "f.toml").unwrap();
+        assert_eq!(c.analyses.len(), 1);
+        assert!(c.build().is_ok());
+    }
+
+    #[test]
+    fn errors_inside_plugin_tables_point_at_the_line() {
+        // A wrong value type: the line and the field are found.
+        let e = err(&GOOD.replace("damping_ratio = 0.001", "damping_ratio = \"high\""));
+        assert_eq!(
+            e,
+            "f.toml:7:1: model.damping_ratio: invalid type: string \"high\", expected f64"
+        );
+        // An unknown law in the second bearing, not the first.
+        let e = err(&GOOD
+            .replacen("type = \"linear\"", "type = \"linear\"", 1)
+            .replace(
+                "position = 0.67\nlaw = { type = \"linear\"",
+                "position = 0.67\nlaw = { type = \"lineer\"",
+            ));
+        assert_eq!(
+            e,
+            "f.toml:17:1: model.bearings[1].law: unknown variant `lineer`, expected `cubic` or `linear`"
+        );
+        // A misspelt field is reported at its own line.
+        let e = err(&GOOD.replace("polar_inertia", "polar_inertai"));
+        assert!(
+            e.starts_with("f.toml:6:1: model: unknown field `polar_inertai`, expected one of"),
+            "{e}"
+        );
+        // A missing field at the table's header.
+        let e = err(&GOOD.replace("mass = 5670.0\n", ""));
+        assert_eq!(e, "f.toml:2:1: model: missing field `mass`");
+        // A malformed range, said in config terms.
+        let e = err(&GOOD.replace("[0.0, 100.0]", "{ begin = 0.0 }"));
+        assert!(
+            e.starts_with("f.toml:22:1: analyses[0].speeds_rpm: expected a list of numbers"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'));
+        // A wrong type in a required field, with required fields in earlier tables.
+        let e = err(&GOOD.replace("position = 0.67", "position = \"far\""));
+        assert_eq!(
+            e,
+            "f.toml:16:1: model.bearings[1].position: invalid type: string \"far\", expected f64"
+        );
+        let e = err(&GOOD.replace("mass = 5670.0", "mass = [1]"));
+        assert!(
+            e.starts_with("f.toml:4:1: model.mass: invalid type: sequence"),
+            "{e}"
+        );
     }
 }

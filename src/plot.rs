@@ -716,9 +716,9 @@ mod tests {
     fn svg_has_text_and_paths() {
         let svg = render_svg(&figure()).unwrap();
         assert!(svg.starts_with("<svg"), "{}", &svg[..50]);
-        assert!(svg.contains(">x (rpm)<"), "axis label missing");
+        assert!(svg.contains("\nx (rpm)\n"), "axis label missing");
         assert!(
-            svg.contains(">a<") && svg.contains(">b<"),
+            svg.contains("\na\n") && svg.contains("\nb\n"),
             "legend labels missing"
         );
         assert!(svg.contains("<polyline"));
