@@ -11,6 +11,35 @@ use serde_json::{json, Value};
 use whirl_core::{Error, Range, Result, Values};
 use whirl_validation::paper;
 
+/// The printed tables as text, so values show with exactly the printed digits.
+const TABLE2_TEXT: &str = include_str!("../validation/data/paper_table2.csv");
+const TABLE3_TEXT: &str = include_str!("../validation/data/paper_table3_own_code.csv");
+const TABLE3_MATLAB_TEXT: &str = include_str!("../validation/data/paper_table3_matlab.csv");
+
+/// The cells of a printed table's data rows (comments and the header skipped).
+fn cells(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.trim().to_string()).collect())
+        .collect()
+}
+
+/// The printed text of row `r`, column `c` (after the label), or the value formatted.
+fn printed(table: &[Vec<String>], r: usize, c: usize, value: f64) -> String {
+    table
+        .get(r)
+        .and_then(|row| row.get(c + 1))
+        .cloned()
+        .unwrap_or_else(|| num(value))
+}
+
+/// True when `value` rounded to the decimals of `printed` reads `printed`.
+pub fn matches_digits(value: f64, printed: &str) -> bool {
+    let decimals = printed.split_once('.').map_or(0, |(_, d)| d.len());
+    format!("{value:.decimals$}") == printed
+}
+
 /// Relative error `|a - b| / |b|`.
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -105,18 +134,22 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
         "Table 2. Natural frequencies at 0 rpm (Hz); rel.err = |whirl - value| / value\n",
     );
     text.push_str(&format!(
-        "{:<5} {:>12} | {:>12} {:>8} | {:>11} {:>8} | {:>11} {:>8} | {:>11} {:>8}\n",
+        "{:<5} {:>12} | {:>12} {:>8} | {:>11} {:>8} {:>6} | {:>11} {:>8} {:>6} | {:>11} {:>8}\n",
         "mode",
         "whirl",
         "closed form",
         "rel.err",
         "paper exact",
         "rel.err",
+        "digits",
         "paper QR",
         "rel.err",
+        "digits",
         "MATLAB",
         "rel.err"
     ));
+    let p2 = cells(TABLE2_TEXT);
+    let (mut digits2, mut digits3) = (true, true);
     let mut csv2 = Csv::new(&[
         "mode",
         "whirl_hz",
@@ -130,10 +163,19 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
         "rel_err_paper_matlab",
     ]);
     let (mut e2_closed, mut e2_printed) = (0.0f64, 0.0f64);
-    for (mode, w, cf, [ex, qr, ml]) in &t2 {
+    for (r, (mode, w, cf, [ex, qr, ml])) in t2.iter().enumerate() {
+        // Printed columns: exact, jacobi, qr, matlab.
+        let (sx, sq, sm) = (
+            printed(&p2, r, 0, *ex),
+            printed(&p2, r, 2, *qr),
+            printed(&p2, r, 3, *ml),
+        );
+        let (dx, dq) = (matches_digits(*w, &sx), matches_digits(*w, &sq));
+        digits2 &= dx && dq;
+        let yes = |b: bool| if b { "all" } else { "DIFF" };
         text.push_str(&format!(
-            "{:<5} {:>12.7} | {:>12.7} {:>8.1e} | {:>11.6} {:>8.1e} | {:>11.6} {:>8.1e} | {:>11.6} {:>8.1e}\n",
-            mode, w, cf, rel(*w, *cf), ex, rel(*w, *ex), qr, rel(*w, *qr), ml, rel(*w, *ml)
+            "{:<5} {:>12.7} | {:>12.7} {:>8.1e} | {:>11} {:>8.1e} {:>6} | {:>11} {:>8.1e} {:>6} | {:>11} {:>8.1e}\n",
+            mode, w, cf, rel(*w, *cf), sx, rel(*w, *ex), yes(dx), sq, rel(*w, *qr), yes(dq), sm, rel(*w, *ml)
         ));
         csv2.row([
             mode.clone(),
@@ -154,9 +196,10 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
         "\nTable 3. Natural frequencies versus speed (Hz): the paper's own-code column, and its MATLAB column for reference\n",
     );
     text.push_str(&format!(
-        "{:>5} {:<4} {:>12} | {:>10} {:>8} | {:>10} {:>8}\n",
-        "rpm", "mode", "whirl", "own code", "rel.err", "MATLAB", "rel.err"
+        "{:>5} {:<4} {:>12} | {:>10} {:>8} {:>6} | {:>10} {:>8}\n",
+        "rpm", "mode", "whirl", "own code", "rel.err", "digits", "MATLAB", "rel.err"
     ));
+    let (p3, p3m) = (cells(TABLE3_TEXT), cells(TABLE3_MATLAB_TEXT));
     let mut csv3 = Csv::new(&[
         "speed_rpm",
         "mode",
@@ -168,21 +211,28 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
     ]);
     let (mut e3_own, mut e3_matlab) = (0.0f64, 0.0f64);
     let mut last_rpm = f64::NAN;
-    for (rpm, mode, w, own, ml) in &t3 {
+    for (n, (rpm, mode, w, own, ml)) in t3.iter().enumerate() {
         let shown_rpm = if *rpm == last_rpm {
             String::new()
         } else {
             num(*rpm)
         };
         last_rpm = *rpm;
+        let (so, sm) = (
+            printed(&p3, n / 5, n % 5, *own),
+            printed(&p3m, n / 5, n % 5, *ml),
+        );
+        let d = matches_digits(*w, &so);
+        digits3 &= d;
         text.push_str(&format!(
-            "{:>5} {:<4} {:>12.7} | {:>10} {:>8.1e} | {:>10} {:>8.1e}\n",
+            "{:>5} {:<4} {:>12.7} | {:>10} {:>8.1e} {:>6} | {:>10} {:>8.1e}\n",
             shown_rpm,
             mode,
             w,
-            num(*own),
+            so,
             rel(*w, *own),
-            num(*ml),
+            if d { "all" } else { "DIFF" },
+            sm,
             rel(*w, *ml)
         ));
         csv3.row([
@@ -197,10 +247,19 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
         e3_own = e3_own.max(rel(*w, *own));
         e3_matlab = e3_matlab.max(rel(*w, *ml));
     }
+    let all = |b: bool| {
+        if b {
+            "every printed digit matches"
+        } else {
+            "SOME PRINTED DIGITS DIFFER"
+        }
+    };
     text.push_str(&format!(
-        "\nLargest relative error: Table 2 vs closed form {e2_closed:.1e}, vs the printed exact/QR values \
-         {e2_printed:.1e} (printed to 8 digits); Table 3 vs the own-code column {e3_own:.1e} (printed to 6-7 \
-         digits), vs MATLAB {e3_matlab:.1e}.\n"
+        "\n\"digits\": whirl's value rounded to the printed decimals reads the printed value.\n\
+         Table 2: largest rel.err vs the closed form {e2_closed:.1e}, vs the paper's exact/QR {e2_printed:.1e}; {}.\n\
+         Table 3: largest rel.err vs the paper's own code {e3_own:.1e}; {}. (vs its MATLAB column: {e3_matlab:.1e})\n",
+        all(digits2),
+        all(digits3)
     ));
 
     // The Campbell diagram of the same rotor, through the ordinary analysis pipeline.
@@ -238,10 +297,12 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
                 "file": "table2.csv",
                 "max_rel_err_closed_form": e2_closed,
                 "max_rel_err_printed": e2_printed,
+                "all_printed_digits_match": digits2,
             },
             "table3": {
                 "file": "table3.csv",
                 "max_rel_err_own_code": e3_own,
+                "all_printed_digits_match": digits3,
                 "max_rel_err_matlab": e3_matlab,
             },
         });
@@ -270,5 +331,30 @@ mod tests {
         for (rpm, mode, w, own, _) in table3_rows().unwrap() {
             assert!(rel(w, own) < 2e-6, "{rpm} rpm {mode}: {w} vs {own}");
         }
+        let r = reproduce(&Context::default()).unwrap();
+        assert!(!r.text.contains("DIFF"), "{}", r.text);
+        assert!(
+            r.text.contains("   30.970187 ") && r.text.contains("    28.7066 "),
+            "{}",
+            r.text
+        );
+        // Printed values keep their printed digits (trailing zeros included).
+        assert!(
+            r.text.contains(" 14.22720 ") && r.text.contains(" 30.82990 "),
+            "{}",
+            r.text
+        );
+        let names: Vec<&str> = r.report.files.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(
+            names,
+            ["campbell.csv", "summary.json", "table2.csv", "table3.csv"]
+        );
+    }
+
+    #[test]
+    fn digit_matching_rounds() {
+        assert!(matches_digits(28.70656, "28.7066"));
+        assert!(!matches_digits(28.70644, "28.7066"));
+        assert!(matches_digits(14.22720, "14.22720"));
     }
 }
