@@ -165,6 +165,11 @@ fn amax(ss: &SteadyState, point: &OrbitPoint, ndof: usize, length: f64, n: usize
     best.max(fc).max(fd).sqrt()
 }
 
+/// The model's speed in rpm, rounded to 1e-9 rpm (undoes the rpm -> rad/s -> rpm round trip).
+fn speed_rpm(model: &dyn Model) -> f64 {
+    (units::rad_s_to_rpm(model.speed()) * 1e9).round() / 1e9
+}
+
 /// `(amplitude, phase)` with `qc cos + qs sin = amplitude sin(w t + phase)`.
 fn amp_phase(qc: f64, qs: f64) -> (f64, f64) {
     ((qc * qc + qs * qs).sqrt(), qc.atan2(qs))
@@ -342,10 +347,8 @@ impl super::Analysis for HarmonicResponse {
         for (p, a) in points.iter().zip(&amax_pts) {
             amax_json.insert(p.name.clone(), json!(a));
         }
-        out.summary.insert(
-            "speed_rpm".into(),
-            json!(units::rad_s_to_rpm(model.speed())),
-        );
+        out.summary
+            .insert("speed_rpm".into(), json!(speed_rpm(model)));
         let (period, window_s) = match win {
             Window::Period(t) => (json!(t), json!(t)),
             Window::Long(t) => (Value::Null, json!(t)),
@@ -366,7 +369,7 @@ impl super::Analysis for HarmonicResponse {
         out.report.push(format!(
             "{} harmonic loads at {} rpm; A_max: {}",
             ss.solutions.len(),
-            num(units::rad_s_to_rpm(model.speed())),
+            num(speed_rpm(model)),
             points
                 .iter()
                 .zip(&amax_pts)
