@@ -145,6 +145,8 @@ impl Series {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Legend {
     Hidden,
+    /// To the right of the plotting area, outside the data (for many series).
+    Outside,
     UpperLeft,
     UpperRight,
     LowerLeft,
@@ -238,6 +240,8 @@ impl Figure {
 }
 
 const TITLE_HEIGHT: u32 = 40;
+/// Pixels kept right of the plotting area for [`Legend::Outside`].
+const OUTSIDE_LEGEND_WIDTH: u32 = 150;
 
 /// The figure as SVG text.
 pub fn render_svg(figure: &Figure) -> Result<String> {
@@ -380,24 +384,71 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(margin)
         .x_label_area_size(xl)
         .y_label_area_size(yl);
-    if panel.log_y {
+    if panel.legend == Legend::Outside {
+        builder.margin_right(OUTSIDE_LEGEND_WIDTH + margin);
+    }
+    let entries = if panel.log_y {
         let chart = builder
             .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
             .map_err(plot_error)?;
-        fill_chart(chart, panel, raster)
+        fill_chart(chart, panel, raster)?
     } else {
         let chart = builder
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(plot_error)?;
-        fill_chart(chart, panel, raster)
+        fill_chart(chart, panel, raster)?
+    };
+    if panel.legend == Legend::Outside && !entries.is_empty() {
+        draw_outside_legend(area, &entries, margin)?;
     }
+    Ok(())
+}
+
+/// One legend line: its sample glyph and text.
+struct LegendEntry {
+    label: String,
+    glyph: LegendGlyph,
+}
+
+/// A legend box in the right margin kept by [`Legend::Outside`], drawn on the panel's area
+/// (the chart's own legend would be clipped to the plotting area).
+fn draw_outside_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    margin: u32,
+) -> Result<()> {
+    let (w, _) = area.dim_in_pixel();
+    let x0 = w as i32 - OUTSIDE_LEGEND_WIDTH as i32 + 4 - margin as i32 / 2;
+    let y0 = 42;
+    let row = 19;
+    let h = row * entries.len() as i32 + 10;
+    area.draw(&Rectangle::new(
+        [(x0, y0), (x0 + OUTSIDE_LEGEND_WIDTH as i32 - 8, y0 + h)],
+        ShapeStyle::from(&BLACK.mix(0.5)).stroke_width(1),
+    ))
+    .map_err(plot_error)?;
+    for (i, e) in entries.iter().enumerate() {
+        let y = y0 + 14 + row * i as i32;
+        let g = LegendGlyph {
+            at: (x0 + 8, y),
+            ..e.glyph
+        };
+        area.draw(&g).map_err(plot_error)?;
+        area.draw(&Text::new(
+            e.label.clone(),
+            (x0 + 40, y - 8),
+            (FAMILY, 15).into_font(),
+        ))
+        .map_err(plot_error)?;
+    }
+    Ok(())
 }
 
 fn fill_chart<'a, DB, Y>(
     mut chart: ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
     panel: &Panel,
     raster: bool,
-) -> Result<()>
+) -> Result<Vec<LegendEntry>>
 where
     DB: DrawingBackend + 'a,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>
@@ -417,6 +468,15 @@ where
         .map_err(plot_error)?;
     let log = panel.log_y;
     let mut any_label = false;
+    let mut entries = Vec::new();
+    for s in &panel.series {
+        if let Some(label) = &s.label {
+            entries.push(LegendEntry {
+                label: label.clone(),
+                glyph: legend_glyph(0, 0, s.color, s.width, s.line, s.marker),
+            });
+        }
+    }
     for s in &panel.series {
         let pts: Vec<(f64, f64)> = s
             .points
@@ -505,7 +565,7 @@ where
             }
         }
     }
-    if any_label && panel.legend != Legend::Hidden {
+    if any_label && !matches!(panel.legend, Legend::Hidden | Legend::Outside) {
         let pos = match panel.legend {
             Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
             Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
@@ -523,7 +583,7 @@ where
             .draw()
             .map_err(plot_error)?;
     }
-    Ok(())
+    Ok(entries)
 }
 
 /// A polyline drawn in backend pixels: consecutive points in the same pixel column are
@@ -632,6 +692,7 @@ fn legend_glyph(
 
 /// A legend sample drawn directly in backend pixels (one concrete element for every
 /// line/marker combination).
+#[derive(Clone, Copy)]
 struct LegendGlyph {
     at: (i32, i32),
     color: RGBColor,

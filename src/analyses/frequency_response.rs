@@ -244,7 +244,7 @@ pub fn figure(
                 format!("A_max / X0 ({unit})"),
             );
             panel.log_y = true;
-            panel.legend = Legend::LowerRight;
+            panel.legend = Legend::Outside;
             panel.x_range = Some((freqs_hz[0], *freqs_hz.last().unwrap_or(&freqs_hz[0])));
             for (s, rpm) in speeds_rpm.iter().enumerate() {
                 let pts = freqs_hz
@@ -262,6 +262,6 @@ pub fn figure(
     Figure::column(
         Some(format!("Frequency response \"{name}\" ({excitation})")),
         panels,
-        (1100, 420),
+        (1200, 420),
     )
 }
