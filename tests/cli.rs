@@ -494,8 +494,10 @@ fn harmonic_response_of_the_unbalance_is_the_circular_orbit() {
     // Fig. 5: unbalance only, 1000 rpm: a circle whose radius is the single solve's.
     let text = std::fs::read_to_string(example("paper_fig6.toml")).expect("example");
     let start = text.find("\n[[excitations]]").expect("excitations");
-    let end = text.find("\n[[analyses]]").expect("analyses");
-    let fig5 = format!("{}{}", &text[..start], &text[end..]);
+    let fig5 = format!(
+        "{}\n[[analyses]]\nname = \"steady_state\"\ntype = \"harmonic_response\"\n",
+        &text[..start]
+    );
     let dir = tempfile::tempdir().expect("temp dir");
     std::fs::write(dir.path().join("c.toml"), fig5).expect("write");
     let out = whirl(dir.path(), &["run", "c.toml", "--out", "o", "--no-plots"]);

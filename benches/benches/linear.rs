@@ -8,8 +8,13 @@ use whirl_core::analysis::sweep::frequency_response;
 fn bench_campbell(c: &mut Criterion) {
     let model = whirl_benches::campbell_rotor();
     let speeds = whirl_benches::campbell_speeds();
-    let params = CampbellParams { damped: false, ..Default::default() };
-    c.bench_function("campbell_1301_speeds", |b| b.iter(|| campbell(model.as_ref(), &speeds, &params).unwrap()));
+    let params = CampbellParams {
+        damped: false,
+        ..Default::default()
+    };
+    c.bench_function("campbell_1301_speeds", |b| {
+        b.iter(|| campbell(model.as_ref(), &speeds, &params).unwrap())
+    });
 }
 
 fn bench_sweep(c: &mut Criterion) {

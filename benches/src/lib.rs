@@ -19,7 +19,12 @@ pub fn campbell_speeds() -> Vec<f64> {
 pub fn fig7_setup() -> (Box<dyn Model>, Vec<f64>, Vec<f64>) {
     let exc = paper::base_excitation(whirl_core::BaseDof::TranslationX, 2e-4, 0.5);
     let model = paper::table1_rotor(1000.0, 0.001, &[exc]).expect("Table 1 rotor");
-    let freqs = (0..=5900).map(|k| units::hz_to_rad_s(1.0 + 0.01 * k as f64)).collect();
-    let speeds = [0.0, 100.0, 300.0, 500.0, 1000.0, 1300.0].iter().map(|&r| units::rpm_to_rad_s(r)).collect();
+    let freqs = (0..=5900)
+        .map(|k| units::hz_to_rad_s(1.0 + 0.01 * k as f64))
+        .collect();
+    let speeds = [0.0, 100.0, 300.0, 500.0, 1000.0, 1300.0]
+        .iter()
+        .map(|&r| units::rpm_to_rad_s(r))
+        .collect();
     (model, freqs, speeds)
 }

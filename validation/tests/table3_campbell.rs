@@ -69,8 +69,10 @@ fn whirl_directions_and_gyroscopic_trend() {
             }
         }
     }
-    // At rest the lateral modes are degenerate pairs, f1 = f2 and f4 = f5.
+    // At rest the lateral modes are degenerate pairs, f1 = f2 and f4 = f5, with no whirl
+    // direction.
     let m0 = &c.modes[0];
+    assert!(m0.iter().all(|m| m.whirl == Whirl::None), "{m0:?}");
     assert!((m0[0].frequency_hz - m0[1].frequency_hz).abs() < 1e-9);
     assert!((m0[3].frequency_hz - m0[4].frequency_hz).abs() < 1e-9);
 }

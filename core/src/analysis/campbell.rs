@@ -11,7 +11,9 @@
 //! `zeta = -Re(lambda) / |lambda|`. Whirl direction from the eigenvector: in each
 //! [`crate::WhirlPair`] `(u, v)` the planar motion `(u, v_sign v)` splits into forward and
 //! backward circular parts `|U + i V|/2` and `|U - i V|/2` (for `Im lambda > 0`); the mode
-//! whirls forward when the forward part carries more of the motion.
+//! whirls forward when the forward part carries more of the motion. A degenerate pair (equal
+//! frequencies, e.g. at rest on isotropic bearings) has no whirl direction and is marked
+//! [`Whirl::None`].
 
 use crate::{Error, Model, Result};
 use faer::Mat;
@@ -183,6 +185,18 @@ pub fn modes(model: &dyn Model, params: &CampbellParams) -> Result<Vec<Mode>> {
         });
     }
     modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    // A degenerate pair (equal frequencies, as at rest on isotropic bearings) has no whirl
+    // direction: any combination of its two modes is a mode, forward, backward or planar, and
+    // the eigen-solver's pick is arbitrary.
+    for i in 1..modes.len() {
+        let (a, b) = (modes[i - 1].frequency_hz, modes[i].frequency_hz);
+        if (b - a).abs() <= 1e-9 * b.abs() {
+            for m in &mut modes[i - 1..=i] {
+                m.whirl = Whirl::None;
+                m.whirl_ratio = 0.0;
+            }
+        }
+    }
     Ok(modes)
 }
 
