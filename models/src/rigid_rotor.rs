@@ -411,6 +411,14 @@ impl RigidRotor {
         self.bearings.iter().map(|b| b.name.as_str()).collect()
     }
 
+    /// The bearings as the model uses them, in config order: name, axial position (m) and law,
+    /// with `damping_ratio` already applied (spec 2).
+    pub fn bearings(&self) -> impl Iterator<Item = (&str, f64, &dyn BearingLaw)> {
+        self.bearings
+            .iter()
+            .map(|b| (b.name.as_str(), b.position, b.law.as_ref()))
+    }
+
     /// The assembled bearing stiffness K (spec 2).
     pub fn bearing_stiffness(&self) -> [[f64; NDOF]; NDOF] {
         self.k

@@ -45,39 +45,22 @@ pub struct RotorSpec {
 
 impl RotorSpec {
     /// The spec of a `rigid_rotor` config. Validates through [`RigidRotor::new`] (the same
-    /// checks, the same messages) and applies the damping rule exactly as the model does; the
-    /// assembled bearing K and C are checked against the model's.
+    /// checks, the same messages) and takes the bearings as the model holds them (damping rule
+    /// applied); the assembled bearing K and C are checked against the model's.
     pub fn from_config(
         config: &RigidRotorConfig,
         excitations: &[Box<dyn Excitation>],
     ) -> Result<Self> {
         let model = RigidRotor::new(config, excitations)?;
-        let mut bearings: Vec<BearingSpec> = config
-            .bearings
-            .iter()
-            .map(|b| BearingSpec {
-                name: b.name.clone(),
-                position: b.position,
-                law: b.law.clone(),
+        // The bearings as the model assembled them: the damping rule (spec 2) is the model's.
+        let bearings: Vec<BearingSpec> = model
+            .bearings()
+            .map(|(name, position, law)| BearingSpec {
+                name: name.to_string(),
+                position,
+                law: law.clone_box(),
             })
             .collect();
-        if let Some(zeta) = config.damping_ratio {
-            // Spec 2: c = 2 zeta sqrt(m sum(axial k)) on every bearing, every direction.
-            let axial: f64 = bearings
-                .iter()
-                .map(|b| b.law.coefficients(0.0).k[2][2])
-                .sum();
-            let c = 2.0 * zeta * (config.mass * axial).sqrt();
-            let cm = [[c, 0.0, 0.0], [0.0, c, 0.0], [0.0, 0.0, c]];
-            for (i, b) in bearings.iter_mut().enumerate() {
-                b.law = b.law.with_damping(cm).ok_or_else(|| {
-                    Error::invalid(
-                        format!("model.bearings[{i}].law"),
-                        "this law cannot take model.damping_ratio",
-                    )
-                })?;
-            }
-        }
         let spec = RotorSpec {
             mass: config.mass,
             diametral_inertia: config.diametral_inertia,
