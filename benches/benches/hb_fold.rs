@@ -1,15 +1,21 @@
 //! The fold curve of `validation/tests/hb_fold.rs` by harmonic-balance continuation (H = 5,
 //! 25 -> 40 Hz, with and without Hill stability), and one Fig. 14 point (H = 11).
 //!
-//! TODO: add the comparison, time-marching the same frequencies to steady state with
-//! whirl_solvers::Dopri5, once the time-domain solvers are merged.
+//! Against time-marching: DOPRI5 (rtol 1e-9, atol 1e-12) from rest to steady state
+//! ([`whirl_benches::FOLD_STEADY_STATE_T`] = 15 s) at the frequencies of the HB curve's points.
+//! Marching all of them takes minutes, so the bench times every `FOLD_MARCH_STRIDE`-th point
+//! and `benches/compare.sh` scales that to the whole curve (the cost per point barely depends
+//! on the frequency: the same span, similar steps).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use whirl_core::ModelConfig;
 use whirl_solvers::harmonic_balance::{
     run, solve, ContinuationParameter, ContinuationParams, HarmonicBalanceParams,
 };
-use whirl_validation::hb_cases::{fig14_rotor, fold_config};
+use whirl_validation::hb_cases::{fig14_rotor, fold_config, fold_rotor};
+
+/// Every this many points of the HB curve is time-marched.
+pub const FOLD_MARCH_STRIDE: usize = 20;
 
 fn fold_params(stability: bool) -> HarmonicBalanceParams {
     HarmonicBalanceParams {
@@ -40,6 +46,32 @@ fn bench(c: &mut Criterion) {
             b.iter(|| run(model.as_ref(), Some(&config), &p).unwrap())
         });
     }
+    // Time-marching the same frequencies (a sample of them).
+    let curve = run(model.as_ref(), Some(&config), &fold_params(false)).unwrap();
+    let freqs: Vec<f64> = curve
+        .points
+        .iter()
+        .step_by(FOLD_MARCH_STRIDE)
+        .map(|p| p.fundamental / (2.0 * std::f64::consts::PI))
+        .collect();
+    let models: Vec<_> = freqs.iter().map(|&hz| fold_rotor(hz).unwrap()).collect();
+    println!(
+        "hb_fold: {} curve points; time-marching every {FOLD_MARCH_STRIDE}th: {} points",
+        curve.points.len(),
+        freqs.len()
+    );
+    g.bench_function(
+        format!("time_march_dopri5_every_{FOLD_MARCH_STRIDE}th_point"),
+        |b| {
+            b.iter(|| {
+                models
+                    .iter()
+                    .zip(&freqs)
+                    .map(|(m, &hz)| whirl_benches::fold_time_march(m.as_ref(), hz))
+                    .sum::<f64>()
+            })
+        },
+    );
     let m14 = fig14_rotor().unwrap();
     let p14 = HarmonicBalanceParams {
         stability: false,

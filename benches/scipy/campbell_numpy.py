@@ -1,5 +1,5 @@
 """Campbell diagram of the paper's Table 1 rotor with numpy: 0..1300 rpm at 1 rpm (1301 eigvals
-calls on the 10x10 state matrix), the peer of `cargo bench -p whirl-benches --bench linear`
+calls on the 10x10 state matrix, one thread: numpy without threaded BLAS at 10x10), the peer of `cargo bench -p whirl-benches --bench linear`
 (`campbell_1301_speeds`). Prints the wall time (best of 5) and a check value."""
 import time
 
@@ -27,6 +27,17 @@ def campbell():
     return out
 
 
-best = min((lambda t0: (campbell(), time.perf_counter() - t0)[1])(time.perf_counter()) for _ in range(5))
-f = campbell()
-print(f"numpy campbell 1301 speeds: {best * 1e3:.2f} ms (best of 5); f at 1000 rpm: {np.round(f[1000], 5)}")
+def main():
+    import json
+    import sys
+
+    best = min((lambda t0: (campbell(), time.perf_counter() - t0)[1])(time.perf_counter()) for _ in range(5))
+    f = campbell()
+    if "--json" in sys.argv:
+        print(json.dumps({"wall_time_s": best, "f_1000rpm_hz": np.round(f[1000], 5).tolist()}))
+    else:
+        print(f"numpy campbell 1301 speeds: {best * 1e3:.2f} ms (best of 5); f at 1000 rpm: {np.round(f[1000], 5)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -28,3 +28,73 @@ pub fn fig7_setup() -> (Box<dyn Model>, Vec<f64>, Vec<f64>) {
         .collect();
     (model, freqs, speeds)
 }
+
+/// The Fig. 14 integration span (s) of every time-domain benchmark.
+pub const FIG14_T_END: f64 = 2.0;
+
+/// The Fig. 14 case (cubic bearings K1 = 1e8, K3 = 1e16, zeta 0.005, unbalance, 1000 rpm),
+/// the model of `benches/scipy/fig14.py`.
+pub fn fig14_model() -> Box<dyn Model> {
+    whirl_validation::time_domain::fig14().expect("Fig. 14 rotor")
+}
+
+/// DOPRI5 at the tolerances, rtol 1e-9, atol 1e-12 (those of `fig14.py`).
+pub fn fig14_dopri5() -> whirl_solvers::Dopri5Params {
+    whirl_solvers::Dopri5Params {
+        rtol: 1e-9,
+        atol: 1e-12,
+        ..Default::default()
+    }
+}
+
+/// The RK4 step (s) at which RK4's error on the Fig. 14 run matches DOPRI5's at rtol 1e-9 /
+/// atol 1e-12 (measured by `cargo run --release -p whirl-benches --example fig14_accuracy`).
+pub const FIG14_RK4_STEP: f64 = RK4_STEP;
+/// The Newmark (average acceleration) step (s) matching the same accuracy (same measurement).
+pub const FIG14_NEWMARK_STEP: f64 = NEWMARK_STEP;
+
+const RK4_STEP: f64 = 2.0e-5;
+const NEWMARK_STEP: f64 = 1.0e-6;
+
+/// A state in the Fig. 14 steady state's range (displacements ~1e-5 m, velocities ~1e-3 m/s),
+/// for timing the right-hand side alone.
+pub fn fig14_typical_state() -> Vec<f64> {
+    vec![
+        1.2e-5, -0.8e-5, 1e-7, 2e-6, -3e-6, 1.3e-3, 0.9e-3, 1e-5, 2e-4, -1e-4,
+    ]
+}
+
+/// The steady-state span (s) of the time-marching comparison of the fold curve: the axial
+/// mode (zeta 0.005, ~30 Hz) decays as exp(-0.94 t), below 1e-6 of the start after 15 s.
+pub const FOLD_STEADY_STATE_T: f64 = 15.0;
+
+/// Time-marches the fold case at base frequency `hz` from rest to [`FOLD_STEADY_STATE_T`]
+/// with DOPRI5 (rtol 1e-9, atol 1e-12) and returns the z amplitude over the last period.
+pub fn fold_time_march(model: &dyn Model, hz: f64) -> f64 {
+    use whirl_core::solver::{integrate, Observer};
+    struct Peak {
+        from: f64,
+        zmax: f64,
+    }
+    impl Observer for Peak {
+        fn accepted(&mut self, _t_prev: f64, t: f64, x: &[f64]) {
+            if t >= self.from {
+                self.zmax = self.zmax.max(x[2].abs());
+            }
+        }
+    }
+    let mut peak = Peak {
+        from: FOLD_STEADY_STATE_T - 1.0 / hz,
+        zmax: 0.0,
+    };
+    integrate(
+        &fig14_dopri5(),
+        model,
+        0.0,
+        &[0.0; 10],
+        FOLD_STEADY_STATE_T,
+        &mut [&mut peak],
+    )
+    .expect("fold time-marching");
+    peak.zmax
+}

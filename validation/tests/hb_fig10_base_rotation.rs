@@ -42,8 +42,8 @@ fn axial_response_has_2fb_and_no_fb() {
     assert!(s.points[0].stable == Some(true));
 }
 
-/// HB (H = 3, and H = 5) against a long RK4 run from rest (90 s: the slowest mode decays at ~0.28 /s, so the
-/// transient is below 1e-10; 1000 steps per base period):
+/// HB (H = 3, and H = 5) against a long DOPRI5 run from rest (90 s: the slowest mode decays at ~0.28 /s, so the
+/// transient is below 1e-10; last period sampled at 1000 points):
 /// the last period agrees to 1e-6 relative per DOF.
 #[test]
 fn agrees_with_time_integration() {
@@ -62,7 +62,7 @@ fn agrees_with_time_integration() {
         );
         for (i, (e, a)) in errs.iter().enumerate() {
             println!(
-                "H = {h}, {}: amplitude {a:.6e}, max |rk4 - hb| {e:.3e} ({:.2e} relative)",
+                "H = {h}, {}: amplitude {a:.6e}, max |dopri5 - hb| {e:.3e} ({:.2e} relative)",
                 s.dof_names[i],
                 e / a
             );
@@ -73,7 +73,7 @@ fn agrees_with_time_integration() {
 
 /// With the unbalance back in (spin 870 rpm = 3 x 290 rpm), the fundamental is their common
 /// divisor 290 rpm, the unbalance sits at harmonic 3, Newton converges and the result (H = 7: z
-/// carries products of harmonics 1 and 3) agrees with RK4 from rest to 1e-6 relative.
+/// carries products of harmonics 1 and 3) agrees with DOPRI5 from rest to 1e-6 relative.
 #[test]
 fn unbalance_plus_rotation_common_divisor() {
     let model = fig10_rotor(true).unwrap();
@@ -102,7 +102,7 @@ fn unbalance_plus_rotation_common_divisor() {
         hb_common::last_period_error(model.as_ref(), p, vec![0.0; 5], vec![0.0; 5], periods, 1000);
     for (i, (e, a)) in errs.iter().enumerate() {
         println!(
-            "{}: amplitude {a:.6e}, max |rk4 - hb| {e:.3e} ({:.2e} relative)",
+            "{}: amplitude {a:.6e}, max |dopri5 - hb| {e:.3e} ({:.2e} relative)",
             s.dof_names[i],
             e / a
         );

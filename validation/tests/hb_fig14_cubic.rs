@@ -17,7 +17,7 @@ fn run(h: usize) -> HbSolution {
 /// The H convergence study: the x and y amplitudes (max over the period) change by less than
 /// 1e-8 relative when H grows by 2: measured (amplitude change vs H - 2) 3.6e-2 (H = 3),
 /// 1.5e-3 (5), 5.1e-5 (7), 1.8e-6 (9), 6.3e-8 (11), 2.3e-9 (13): converged at H = 11, which is
-/// used against RK4 below.
+/// used against DOPRI5 below.
 #[test]
 fn h_convergence_study() {
     let mut prev: Option<(usize, f64, f64)> = None;
@@ -49,7 +49,7 @@ fn h_convergence_study() {
     assert_eq!(h, 11, "the study converges at H = 11");
 }
 
-/// HB with H = 11 against RK4 from rest (40 s, 2000 steps per revolution): the last revolution
+/// HB with H = 11 against DOPRI5 from rest (40 s, the last revolution sampled at 2000 points): the last revolution
 /// agrees to 1e-6 relative in x and y (and in the tilts).
 #[test]
 fn agrees_with_time_integration() {
@@ -61,7 +61,7 @@ fn agrees_with_time_integration() {
         hb_common::last_period_error(model.as_ref(), p, vec![0.0; 5], vec![0.0; 5], periods, 2000);
     for (i, (e, a)) in errs.iter().enumerate() {
         println!(
-            "{}: amplitude {a:.9e}, max |rk4 - hb| {e:.3e} ({:.2e} relative)",
+            "{}: amplitude {a:.9e}, max |dopri5 - hb| {e:.3e} ({:.2e} relative)",
             s.dof_names[i],
             e / a
         );

@@ -122,8 +122,8 @@ fn backbone_agrees_with_duffing_estimate() {
     assert!(rel < 2e-3, "{rel}");
 }
 
-/// In the bistable range, the upper and lower stable solutions agree with RK4 started 1 % away
-/// from them (12 s, 400 steps per period): each attracts its neighbourhood.
+/// In the bistable range, the upper and lower stable solutions agree with DOPRI5 started 1 % away
+/// from them (12 s, the last period sampled at 400 points): each attracts its neighbourhood.
 #[test]
 fn stable_branches_agree_with_time_marching() {
     let s = curve();
@@ -151,7 +151,7 @@ fn stable_branches_agree_with_time_marching() {
         let periods = (12.0 * p.fundamental / (2.0 * std::f64::consts::PI)).ceil() as usize;
         let errs = hb_common::last_period_error(model.as_ref(), p, q, qd, periods, 400);
         let (e, a) = errs[2];
-        println!("{name} branch at {f_mid:.4} Hz: z amplitude {a:.6e}, max |rk4 - hb| {e:.3e} ({:.2e} relative)", e / a);
+        println!("{name} branch at {f_mid:.4} Hz: z amplitude {a:.6e}, max |dopri5 - hb| {e:.3e} ({:.2e} relative)", e / a);
         assert!(e <= 1e-6 * a, "{name}: {e} vs {a}");
         amps.push(a);
     }

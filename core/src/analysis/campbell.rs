@@ -15,6 +15,8 @@
 //! frequencies, e.g. at rest on isotropic bearings) has no whirl direction and is marked
 //! [`Whirl::None`].
 
+use super::small_eigen::eigenvalues_in_place;
+use crate::solver::lu::{lu_factor_in_place, lu_solve_in_place};
 use crate::{Error, Model, Result};
 use faer::Mat;
 use rayon::prelude::*;
@@ -86,121 +88,297 @@ pub struct Campbell {
 /// The modes of `model` at its own speed, ascending in frequency. Time-varying terms are
 /// dropped; nonlinear forces are linearised about q = 0 (their Jacobian there is added).
 pub fn modes(model: &dyn Model, params: &CampbellParams) -> Result<Vec<Mode>> {
-    let n = model.ndof();
-    let t = 0.0;
-    let (mut m, mut c, mut g, mut k) = (
-        Mat::zeros(n, n),
-        Mat::zeros(n, n),
-        Mat::zeros(n, n),
-        Mat::zeros(n, n),
-    );
-    model.mass(t, m.as_mut());
-    model.gyroscopic(t, g.as_mut());
-    model.stiffness(t, k.as_mut());
-    if params.damped {
-        model.damping(t, c.as_mut());
+    ModesWorkspace::new(model.ndof()).modes(model, params)
+}
+
+/// Buffers of [`modes`] for one DOF count, set up once and reused across speeds.
+///
+/// Eigenvalues come from the small dense kernel of [`super::small_eigen`] on the 2n x 2n state
+/// matrix; the eigenvector of each `lambda` with `Im lambda > 0` is `[u, lambda u]` with `u` the
+/// null vector of the n x n quadratic pencil `lambda^2 I + lambda M^-1 (C + G) + M^-1 K`, found
+/// by two steps of inverse iteration (complex LU with partial pivoting).
+struct ModesWorkspace {
+    n: usize,
+    mats: [Mat<f64>; 6],
+    /// Row-major M (then its LU), M^-1 K, M^-1 (C + G), state matrix A.
+    m_lu: Vec<f64>,
+    piv: Vec<usize>,
+    bk: Vec<f64>,
+    bd: Vec<f64>,
+    a: Vec<f64>,
+    wr: Vec<f64>,
+    wi: Vec<f64>,
+    /// Complex pencil (re, im) and the inverse-iteration vector.
+    pr: Vec<f64>,
+    pi: Vec<f64>,
+    cpiv: Vec<usize>,
+    ur: Vec<f64>,
+    ui: Vec<f64>,
+    col: Vec<f64>,
+}
+
+impl ModesWorkspace {
+    fn new(n: usize) -> Self {
+        let z = |len: usize| vec![0.0; len];
+        ModesWorkspace {
+            n,
+            mats: std::array::from_fn(|_| Mat::zeros(n, n)),
+            m_lu: z(n * n),
+            piv: vec![0; n],
+            bk: z(n * n),
+            bd: z(n * n),
+            a: z(4 * n * n),
+            wr: z(2 * n),
+            wi: z(2 * n),
+            pr: z(n * n),
+            pi: z(n * n),
+            cpiv: vec![0; n],
+            ur: z(n),
+            ui: z(n),
+            col: z(n),
+        }
     }
-    if !model.is_linear() {
-        let zero = vec![0.0; n];
-        let (mut jq, mut jqd) = (Mat::zeros(n, n), Mat::zeros(n, n));
-        model.nonlinear_jacobian(t, &zero, &zero, jq.as_mut(), jqd.as_mut());
-        k += &jq;
+
+    fn modes(&mut self, model: &dyn Model, params: &CampbellParams) -> Result<Vec<Mode>> {
+        let n = self.n;
+        let t = 0.0;
+        let [m, c, g, k, jq, jqd] = &mut self.mats;
+        model.mass(t, m.as_mut());
+        model.gyroscopic(t, g.as_mut());
+        model.stiffness(t, k.as_mut());
         if params.damped {
-            c += &jqd;
-        }
-    }
-    let lu = m.partial_piv_lu();
-    let minv_k = lu_solve(&lu, &k);
-    let minv_cg = lu_solve(&lu, &(&c + &g));
-    if !all_finite(&minv_k) || !all_finite(&minv_cg) {
-        return Err(Error::numerical(
-            "eigenvalues",
-            "the mass matrix is singular",
-        ));
-    }
-    let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-        for j in 0..n {
-            a[(n + i, j)] = -minv_k[(i, j)];
-            a[(n + i, n + j)] = -minv_cg[(i, j)];
-        }
-    }
-    let evd = a.eigen().map_err(|e| {
-        Error::numerical(
-            "eigenvalues",
-            format!("the eigen-decomposition did not converge: {e:?}"),
-        )
-    })?;
-    let (s, u) = (evd.S().column_vector(), evd.U());
-    let pairs = model.whirl_pairs();
-    let mut modes = Vec::with_capacity(n);
-    for j in 0..2 * n {
-        let lam = s[j];
-        if !(lam.re.is_finite() && lam.im.is_finite()) {
-            return Err(Error::numerical("eigenvalues", "non-finite eigenvalue"));
-        }
-        let mag = (lam.re * lam.re + lam.im * lam.im).sqrt();
-        // Oscillatory modes only, each counted once (Im > 0); the tolerance keeps real
-        // (overdamped) eigenvalues out.
-        if lam.im <= 1e-9 * mag.max(1e-300) {
-            continue;
-        }
-        let (mut fwd, mut bwd) = (0.0, 0.0);
-        for p in &pairs {
-            let (uu, vv) = (u[(p.u, j)], u[(p.v, j)] * p.v_sign);
-            // z = u + i v = (U + iV)/2 e^{i w t} + conj(U - iV)/2 e^{-i w t}: forward |U + iV|,
-            // backward |U - iV|.
-            let f = ((uu.re - vv.im).powi(2) + (uu.im + vv.re).powi(2)).sqrt();
-            let b = ((uu.re + vv.im).powi(2) + (uu.im - vv.re).powi(2)).sqrt();
-            fwd += f * f;
-            bwd += b * b;
-        }
-        let ratio = if fwd + bwd > 0.0 {
-            (fwd - bwd) / (fwd + bwd)
+            model.damping(t, c.as_mut());
         } else {
-            0.0
-        };
-        // The planar share of the mode: if the pairs hold almost none of it, the mode is axial.
-        let total: f64 = (0..n)
-            .map(|i| u[(i, j)].re.powi(2) + u[(i, j)].im.powi(2))
-            .sum();
-        let planar = (fwd + bwd) / 2.0;
-        let whirl = if planar <= 1e-12 * total || ratio.abs() < params.whirl_threshold {
-            Whirl::None
-        } else if ratio > 0.0 {
-            Whirl::Forward
-        } else {
-            Whirl::Backward
-        };
-        modes.push(Mode {
-            frequency_hz: lam.im / (2.0 * PI),
-            damping_ratio: -lam.re / mag,
-            whirl,
-            whirl_ratio: if whirl == Whirl::None && planar <= 1e-12 * total {
-                0.0
+            c.fill(0.0);
+        }
+        let nonlinear = !model.is_linear();
+        if nonlinear {
+            let zero = vec![0.0; n];
+            model.nonlinear_jacobian(t, &zero, &zero, jq.as_mut(), jqd.as_mut());
+        }
+        for i in 0..n {
+            for j in 0..n {
+                self.m_lu[i * n + j] = m[(i, j)];
+                let mut kk = k[(i, j)];
+                let mut dd = c[(i, j)] + g[(i, j)];
+                if nonlinear {
+                    kk += jq[(i, j)];
+                    if params.damped {
+                        dd += jqd[(i, j)];
+                    }
+                }
+                self.bk[i * n + j] = kk;
+                self.bd[i * n + j] = dd;
+            }
+        }
+        let singular = || Error::numerical("eigenvalues", "the mass matrix is singular");
+        lu_factor_in_place(&mut self.m_lu, n, &mut self.piv).map_err(|_| singular())?;
+        // M^-1 K and M^-1 (C + G), column by column.
+        for (b, _) in [(&mut self.bk, 0), (&mut self.bd, 1)] {
+            for j in 0..n {
+                for i in 0..n {
+                    self.col[i] = b[i * n + j];
+                }
+                lu_solve_in_place(&self.m_lu, n, &self.piv, &mut self.col);
+                for i in 0..n {
+                    b[i * n + j] = self.col[i];
+                }
+            }
+        }
+        if !self.bk.iter().chain(&self.bd).all(|v| v.is_finite()) {
+            return Err(singular());
+        }
+        let n2 = 2 * n;
+        self.a.fill(0.0);
+        for i in 0..n {
+            self.a[i * n2 + n + i] = 1.0;
+            for j in 0..n {
+                self.a[(n + i) * n2 + j] = -self.bk[i * n + j];
+                self.a[(n + i) * n2 + n + j] = -self.bd[i * n + j];
+            }
+        }
+        eigenvalues_in_place(&mut self.a, n2, &mut self.wr, &mut self.wi).map_err(|k| {
+            Error::numerical(
+                "eigenvalues",
+                format!("the QR iteration did not converge (eigenvalue {k})"),
+            )
+        })?;
+        let pairs = model.whirl_pairs();
+        let mut modes = Vec::with_capacity(n);
+        for j in 0..n2 {
+            let (re, im) = (self.wr[j], self.wi[j]);
+            if !(re.is_finite() && im.is_finite()) {
+                return Err(Error::numerical("eigenvalues", "non-finite eigenvalue"));
+            }
+            let mag = (re * re + im * im).sqrt();
+            // Oscillatory modes only, each counted once (Im > 0); the tolerance keeps real
+            // (overdamped) eigenvalues out.
+            if im <= 1e-9 * mag.max(1e-300) {
+                continue;
+            }
+            self.eigenvector(re, im);
+            let (ur, ui) = (&self.ur, &self.ui);
+            let (mut fwd, mut bwd) = (0.0, 0.0);
+            for p in &pairs {
+                let (uu_re, uu_im) = (ur[p.u], ui[p.u]);
+                let (vv_re, vv_im) = (ur[p.v] * p.v_sign, ui[p.v] * p.v_sign);
+                // z = u + i v = (U + iV)/2 e^{i w t} + conj(U - iV)/2 e^{-i w t}: forward
+                // |U + iV|, backward |U - iV|.
+                let f = (uu_re - vv_im).powi(2) + (uu_im + vv_re).powi(2);
+                let b = (uu_re + vv_im).powi(2) + (uu_im - vv_re).powi(2);
+                fwd += f;
+                bwd += b;
+            }
+            let ratio = if fwd + bwd > 0.0 {
+                (fwd - bwd) / (fwd + bwd)
             } else {
-                ratio
-            },
-        });
+                0.0
+            };
+            // The planar share of the mode: if the pairs hold almost none of it, the mode is
+            // axial.
+            let total: f64 = (0..n).map(|i| ur[i] * ur[i] + ui[i] * ui[i]).sum();
+            let planar = (fwd + bwd) / 2.0;
+            let whirl = if planar <= 1e-12 * total || ratio.abs() < params.whirl_threshold {
+                Whirl::None
+            } else if ratio > 0.0 {
+                Whirl::Forward
+            } else {
+                Whirl::Backward
+            };
+            modes.push(Mode {
+                frequency_hz: im / (2.0 * PI),
+                damping_ratio: -re / mag,
+                whirl,
+                whirl_ratio: if whirl == Whirl::None && planar <= 1e-12 * total {
+                    0.0
+                } else {
+                    ratio
+                },
+            });
+        }
+        modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        // A degenerate pair (equal frequencies, as at rest on isotropic bearings) has no whirl
+        // direction: any combination of its two modes is a mode, forward, backward or planar,
+        // and the eigen-solver's pick is arbitrary.
+        for i in 1..modes.len() {
+            let (a, b) = (modes[i - 1].frequency_hz, modes[i].frequency_hz);
+            if (b - a).abs() <= 1e-9 * b.abs() {
+                for m in &mut modes[i - 1..=i] {
+                    m.whirl = Whirl::None;
+                    m.whirl_ratio = 0.0;
+                }
+            }
+        }
+        Ok(modes)
     }
-    modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-    // A degenerate pair (equal frequencies, as at rest on isotropic bearings) has no whirl
-    // direction: any combination of its two modes is a mode, forward, backward or planar, and
-    // the eigen-solver's pick is arbitrary.
-    for i in 1..modes.len() {
-        let (a, b) = (modes[i - 1].frequency_hz, modes[i].frequency_hz);
-        if (b - a).abs() <= 1e-9 * b.abs() {
-            for m in &mut modes[i - 1..=i] {
-                m.whirl = Whirl::None;
-                m.whirl_ratio = 0.0;
+
+    /// The null vector `u` (into `ur + i ui`) of `P = lambda^2 I + lambda Bd + Bk` at
+    /// `lambda = re + i im`: complex LU of P with partial pivoting (an exactly zero pivot is
+    /// replaced by eps |P|), then two inverse-iteration solves from a vector of ones.
+    fn eigenvector(&mut self, re: f64, im: f64) {
+        let n = self.n;
+        let (l2r, l2i) = (re * re - im * im, 2.0 * re * im);
+        let mut norm = 0.0f64;
+        for i in 0..n {
+            for j in 0..n {
+                let d = self.bd[i * n + j];
+                let mut pr = re * d + self.bk[i * n + j];
+                let mut pi = im * d;
+                if i == j {
+                    pr += l2r;
+                    pi += l2i;
+                }
+                self.pr[i * n + j] = pr;
+                self.pi[i * n + j] = pi;
+                norm = norm.max(pr.abs() + pi.abs());
+            }
+        }
+        let tiny = f64::EPSILON * norm.max(f64::MIN_POSITIVE);
+        let (pr, pi) = (&mut self.pr, &mut self.pi);
+        // LU with partial pivoting, in place (unit lower L below the diagonal).
+        for col in 0..n {
+            let mut p = col;
+            let mut best = -1.0;
+            for r in col..n {
+                let v = pr[r * n + col].abs() + pi[r * n + col].abs();
+                if v > best {
+                    best = v;
+                    p = r;
+                }
+            }
+            self.cpiv[col] = p;
+            if p != col {
+                for j in 0..n {
+                    pr.swap(p * n + j, col * n + j);
+                    pi.swap(p * n + j, col * n + j);
+                }
+            }
+            if pr[col * n + col] == 0.0 && pi[col * n + col] == 0.0 {
+                pr[col * n + col] = tiny;
+            }
+            let (dr, di) = (pr[col * n + col], pi[col * n + col]);
+            let dd = dr * dr + di * di;
+            for r in col + 1..n {
+                let (ar, ai) = (pr[r * n + col], pi[r * n + col]);
+                // factor = a / d
+                let fr = (ar * dr + ai * di) / dd;
+                let fi = (ai * dr - ar * di) / dd;
+                pr[r * n + col] = fr;
+                pi[r * n + col] = fi;
+                for j in col + 1..n {
+                    let (br, bi) = (pr[col * n + j], pi[col * n + j]);
+                    pr[r * n + j] -= fr * br - fi * bi;
+                    pi[r * n + j] -= fr * bi + fi * br;
+                }
+            }
+        }
+        let (ur, ui) = (&mut self.ur, &mut self.ui);
+        ur.fill(1.0);
+        ui.fill(0.0);
+        for _ in 0..2 {
+            // Forward substitution with the row swaps, then back substitution.
+            for col in 0..n {
+                let p = self.cpiv[col];
+                ur.swap(p, col);
+                ui.swap(p, col);
+            }
+            for i in 0..n {
+                let (mut sr, mut si) = (ur[i], ui[i]);
+                for j in 0..i {
+                    let (lr, li) = (pr[i * n + j], pi[i * n + j]);
+                    sr -= lr * ur[j] - li * ui[j];
+                    si -= lr * ui[j] + li * ur[j];
+                }
+                ur[i] = sr;
+                ui[i] = si;
+            }
+            for i in (0..n).rev() {
+                let (mut sr, mut si) = (ur[i], ui[i]);
+                for j in i + 1..n {
+                    let (ar, ai) = (pr[i * n + j], pi[i * n + j]);
+                    sr -= ar * ur[j] - ai * ui[j];
+                    si -= ar * ui[j] + ai * ur[j];
+                }
+                let (dr, di) = (pr[i * n + i], pi[i * n + i]);
+                let dd = dr * dr + di * di;
+                ur[i] = (sr * dr + si * di) / dd;
+                ui[i] = (si * dr - sr * di) / dd;
+            }
+            let s = ur
+                .iter()
+                .chain(ui.iter())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if s > 0.0 && s.is_finite() {
+                for v in ur.iter_mut().chain(ui.iter_mut()) {
+                    *v /= s;
+                }
             }
         }
     }
-    Ok(modes)
 }
 
-/// The Campbell diagram of `model` over `speeds` (rad/s), computed in parallel.
+/// The Campbell diagram of `model` over `speeds` (rad/s), computed in parallel (one
+/// workspace per worker).
 pub fn campbell(model: &dyn Model, speeds: &[f64], params: &CampbellParams) -> Result<Campbell> {
     let mut notes = Vec::new();
     let base = if model.is_time_invariant() {
@@ -212,22 +390,18 @@ pub fn campbell(model: &dyn Model, speeds: &[f64], params: &CampbellParams) -> R
     if !model.is_linear() {
         notes.push("nonlinear forces linearised about q = 0".into());
     }
+    let n = base.ndof();
     let modes = speeds
         .par_iter()
-        .map(|&w| modes(base.at_speed(w).as_ref(), params))
+        .with_min_len(16)
+        .map_init(
+            || ModesWorkspace::new(n),
+            |ws, &w| ws.modes(base.at_speed(w).as_ref(), params),
+        )
         .collect::<Result<Vec<_>>>()?;
     Ok(Campbell {
         speeds: speeds.to_vec(),
         modes,
         notes,
     })
-}
-
-fn lu_solve(lu: &faer::linalg::solvers::PartialPivLu<f64>, rhs: &Mat<f64>) -> Mat<f64> {
-    use faer::linalg::solvers::Solve;
-    lu.solve(rhs)
-}
-
-fn all_finite(m: &Mat<f64>) -> bool {
-    (0..m.nrows()).all(|i| (0..m.ncols()).all(|j| m[(i, j)].is_finite()))
 }

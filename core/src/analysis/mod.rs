@@ -11,6 +11,7 @@
 
 pub mod campbell;
 pub mod harmonic;
+pub mod small_eigen;
 pub mod sweep;
 
 use crate::{Error, Model, Result};

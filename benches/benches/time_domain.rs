@@ -1,0 +1,98 @@
+//! The paper's Fig. 14 case (cubic bearings, unbalance, 1000 rpm, 2 s from rest): the
+//! first-order right-hand side alone; whirl's dopri5 (rtol 1e-9, atol 1e-12), rk4 and newmark
+//! at the steps of equal accuracy (`whirl_benches::FIG14_RK4_STEP`, `FIG14_NEWMARK_STEP`);
+//! the `ode_solvers` crate's `Dopri5` on the same right-hand side and tolerances; one step of
+//! the rapier cross-check of the same case. Setup (models, solvers, states) outside the timed
+//! closures.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::cell::RefCell;
+use std::hint::black_box;
+use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP, FIG14_T_END};
+use whirl_core::solver::{integrate, Problem};
+use whirl_solvers::{NewmarkParams, Rk4Params};
+
+fn bench_rhs(c: &mut Criterion) {
+    let model = fig14_model();
+    let mut problem = Problem::new(model.as_ref()).unwrap();
+    let x = whirl_benches::fig14_typical_state();
+    let mut dx = vec![0.0; 10];
+    let mut t = 0.0;
+    c.bench_function("fig14_rhs", |b| {
+        b.iter(|| {
+            t += 1e-6;
+            problem.rhs(black_box(t), black_box(&x), &mut dx).unwrap();
+            black_box(&dx);
+        })
+    });
+}
+
+/// `ode_solvers`' view of the same right-hand side (whirl's `Problem::rhs`).
+struct OdeSolversRhs<'a>(RefCell<Problem<'a>>);
+
+type State = ode_solvers::SVector<f64, 10>;
+
+impl ode_solvers::System<f64, State> for OdeSolversRhs<'_> {
+    fn system(&self, t: f64, y: &State, dy: &mut State) {
+        self.0
+            .borrow_mut()
+            .rhs(t, y.as_slice(), dy.as_mut_slice())
+            .unwrap();
+    }
+}
+
+fn bench_solvers(c: &mut Criterion) {
+    let model = fig14_model();
+    let x0 = [0.0; 10];
+    let mut g = c.benchmark_group("fig14_2s");
+    g.sample_size(10);
+    let d = fig14_dopri5();
+    g.bench_function("whirl_dopri5", |b| {
+        b.iter(|| integrate(&d, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+    });
+    g.bench_function("ode_solvers_dopri5", |b| {
+        b.iter(|| {
+            let rhs = OdeSolversRhs(RefCell::new(Problem::new(model.as_ref()).unwrap()));
+            let mut s = ode_solvers::Dopri5::new(
+                rhs,
+                0.0,
+                FIG14_T_END,
+                FIG14_T_END,
+                State::zeros(),
+                1e-9,
+                1e-12,
+            );
+            s.integrate().unwrap()
+        })
+    });
+    let rk4 = Rk4Params {
+        step: FIG14_RK4_STEP,
+    };
+    g.bench_function("whirl_rk4", |b| {
+        b.iter(|| integrate(&rk4, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+    });
+    let nm = NewmarkParams::new(FIG14_NEWMARK_STEP);
+    g.bench_function("whirl_newmark", |b| {
+        b.iter(|| integrate(&nm, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+    });
+    g.finish();
+}
+
+fn bench_rapier_step(c: &mut Criterion) {
+    use whirl_validation::rapier::{CrosscheckCase, RapierRotor, Reference, SteadyStateReference};
+    let text = include_str!("../../examples/crosscheck_fig14_cubic.toml");
+    let case = CrosscheckCase::from_toml(text, "examples/crosscheck_fig14_cubic.toml").unwrap();
+    let (spec, _) = case.build().unwrap();
+    let linear = whirl_validation::paper::table1_rotor(1000.0, 0.005, &[]).unwrap();
+    let initial = SteadyStateReference::new(linear.as_ref())
+        .unwrap()
+        .initial_state()
+        .unwrap();
+    let mut rotor = RapierRotor::new(&spec, &initial, case.params.dts[0]).unwrap();
+    c.bench_function("rapier_crosscheck_step", |b| {
+        b.iter(|| rotor.step().unwrap())
+    });
+}
+
+criterion_group!(benches, bench_rhs, bench_solvers, bench_rapier_step);
+criterion_main!(benches);

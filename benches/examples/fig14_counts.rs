@@ -1,0 +1,69 @@
+//! Right-hand-side evaluation counts of whirl's solvers and `ode_solvers`' Dopri5 on the
+//! Fig. 14 run of `benches/benches/time_domain.rs` (the table of `benches/compare.sh`), JSON.
+//!
+//!     cargo run --release -p whirl-benches --example fig14_counts
+
+use std::cell::RefCell;
+use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP, FIG14_T_END};
+use whirl_core::solver::{integrate, Problem, Solver};
+use whirl_solvers::{NewmarkParams, Rk4Params};
+
+type State = ode_solvers::SVector<f64, 10>;
+struct Rhs<'a>(RefCell<Problem<'a>>);
+impl ode_solvers::System<f64, State> for Rhs<'_> {
+    fn system(&self, t: f64, y: &State, dy: &mut State) {
+        self.0
+            .borrow_mut()
+            .rhs(t, y.as_slice(), dy.as_mut_slice())
+            .unwrap();
+    }
+}
+
+fn main() {
+    let model = fig14_model();
+    let mut out = Vec::new();
+    let solvers: Vec<(&str, Box<dyn Solver>)> = vec![
+        ("whirl_dopri5", Box::new(fig14_dopri5())),
+        (
+            "whirl_rk4",
+            Box::new(Rk4Params {
+                step: FIG14_RK4_STEP,
+            }),
+        ),
+        (
+            "whirl_newmark",
+            Box::new(NewmarkParams::new(FIG14_NEWMARK_STEP)),
+        ),
+    ];
+    for (name, s) in &solvers {
+        let st = integrate(
+            s.as_ref(),
+            model.as_ref(),
+            0.0,
+            &[0.0; 10],
+            FIG14_T_END,
+            &mut [],
+        )
+        .unwrap();
+        out.push(format!(
+            "\"{name}\": {{\"rhs_evaluations\": {}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"newton_iterations\": {}}}",
+            st.rhs_evaluations, st.accepted_steps, st.rejected_steps, st.newton_iterations
+        ));
+    }
+    let rhs = Rhs(RefCell::new(Problem::new(model.as_ref()).unwrap()));
+    let mut s = ode_solvers::Dopri5::new(
+        rhs,
+        0.0,
+        FIG14_T_END,
+        FIG14_T_END,
+        State::zeros(),
+        1e-9,
+        1e-12,
+    );
+    let st = s.integrate().unwrap();
+    out.push(format!(
+        "\"ode_solvers_dopri5\": {{\"rhs_evaluations\": {}, \"accepted_steps\": {}, \"rejected_steps\": {}}}",
+        st.num_eval, st.accepted_steps, st.rejected_steps
+    ));
+    println!("{{{}}}", out.join(", "));
+}
