@@ -71,10 +71,14 @@ fn bench_solvers(c: &mut Criterion) {
     g.bench_function("whirl_rk4", |b| {
         b.iter(|| integrate(&rk4, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
     });
-    let nm = NewmarkParams::new(FIG14_NEWMARK_STEP);
-    g.bench_function("whirl_newmark", |b| {
-        b.iter(|| integrate(&nm, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
-    });
+    // Newmark needs h = 2e-7 s (1e7 steps, ~15 s a run) for dopri5's accuracy: timed only
+    // with WHIRL_BENCH_NEWMARK=1 (10 samples take minutes).
+    if std::env::var_os("WHIRL_BENCH_NEWMARK").is_some() {
+        let nm = NewmarkParams::new(FIG14_NEWMARK_STEP);
+        g.bench_function("whirl_newmark", |b| {
+            b.iter(|| integrate(&nm, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+        });
+    }
     g.finish();
 }
 

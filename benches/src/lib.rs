@@ -53,8 +53,8 @@ pub const FIG14_RK4_STEP: f64 = RK4_STEP;
 /// The Newmark (average acceleration) step (s) matching the same accuracy (same measurement).
 pub const FIG14_NEWMARK_STEP: f64 = NEWMARK_STEP;
 
-const RK4_STEP: f64 = 2.0e-5;
-const NEWMARK_STEP: f64 = 1.0e-6;
+const RK4_STEP: f64 = 5.0e-5;
+const NEWMARK_STEP: f64 = 2.0e-7;
 
 /// A state in the Fig. 14 steady state's range (displacements ~1e-5 m, velocities ~1e-3 m/s),
 /// for timing the right-hand side alone.
