@@ -26,6 +26,8 @@ pub struct Config {
 impl Config {
     /// Parses `text`; `path` names the file in error messages.
     pub fn parse(text: &str, path: &str) -> Result<Config> {
+        // The solvers register with typetag at link time; keep their crate linked.
+        let _ = whirl_solvers::ensure_linked();
         let config: Config = toml::from_str(text).map_err(|e| parse_error(text, path, &e))?;
         Ok(config)
     }
@@ -62,7 +64,7 @@ impl Config {
                     ),
                 ));
             }
-            a.validate(&field, model.as_ref())?;
+            a.validate_in(&field, self, model.as_ref())?;
         }
         Ok(model)
     }

@@ -3,6 +3,8 @@
 //! - `whirl` (no arguments): reproduce the paper's Tables 2 and 3, print them beside the printed
 //!   values, write them (and the Campbell diagram) to `./whirl-out`.
 //! - `whirl run CONFIG.toml [--out DIR]`: run every analysis of a config.
+//! - `whirl check CONFIG.toml`: parse and validate a config without running it.
+//! - `whirl crosscheck CONFIG.toml [--out DIR]`: only the rapier cross-check of a config's model.
 //! - `whirl plugins [--markdown]`: list every plugin type and its fields.
 //!
 //! Errors are one line on stderr (`error: ...`) and exit code 1; usage errors exit with 2.
@@ -39,6 +41,23 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// Parse and validate CONFIG (model, excitations, every analysis) without running it.
+    Check {
+        /// The config file (TOML).
+        config: PathBuf,
+    },
+    /// Cross-check the config's model against a rapier rigid-body simulation (its
+    /// rapier_crosscheck table if present, else the defaults) and print the table.
+    Crosscheck {
+        /// The config file (TOML).
+        config: PathBuf,
+        /// Output directory.
+        #[arg(long, value_name = "DIR", default_value = "whirl-out")]
+        out: PathBuf,
+        /// Skip the SVG and PNG plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// List every registered model, bearing law, excitation, solver and analysis with its fields.
     Plugins {
         /// Print the field tables as Markdown (as in docs/config-reference.md).
@@ -63,6 +82,13 @@ fn main() -> ExitCode {
             out,
             no_plots,
         }) => run(&config, &out, !no_plots),
+        Some(Command::Check { config }) => whirl::run::check_file(&config).map(|l| println!("{l}")),
+        Some(Command::Crosscheck {
+            config,
+            out,
+            no_plots,
+        }) => whirl::run::crosscheck_file(&config, &out, &context(!no_plots))
+            .map(|r| print_report(&r, &out)),
         Some(Command::Plugins { markdown }) => {
             if markdown {
                 print!("{}", whirl::plugins::markdown());
@@ -95,6 +121,11 @@ fn context(plots: bool) -> Context {
 
 fn run(config: &Path, out: &Path, plots: bool) -> whirl_core::Result<()> {
     let report = whirl::run_file(config, out, &context(plots))?;
+    print_report(&report, out);
+    Ok(())
+}
+
+fn print_report(report: &whirl::RunReport, out: &Path) {
     for l in &report.lines {
         println!("{l}");
     }
@@ -109,7 +140,6 @@ fn run(config: &Path, out: &Path, plots: bool) -> whirl_core::Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    Ok(())
 }
 
 fn tables(out: &Path) -> whirl_core::Result<()> {

@@ -8,6 +8,7 @@
 //! list) must equal the documented ones.
 
 use crate::analyses::Analysis;
+use whirl_core::solver::Solver;
 use whirl_core::{BearingLaw, Excitation, ModelConfig};
 
 /// The plugin traits.
@@ -47,7 +48,7 @@ impl Kind {
             Kind::Model => "[model] type = \"...\"",
             Kind::BearingLaw => "[[model.bearings]] law = { type = \"...\", ... }",
             Kind::Excitation => "[[excitations]] type = \"...\"",
-            Kind::Solver => "(used by time-domain analyses)",
+            Kind::Solver => "[[analyses]] solver = { type = \"...\", ... } (time_response)",
             Kind::Analysis => "[[analyses]] name = \"...\", type = \"...\"",
         }
     }
@@ -228,6 +229,45 @@ pub const PLUGINS: &[PluginDoc] = &[
         ],
     },
     PluginDoc {
+        kind: Kind::Solver,
+        type_name: "rk4",
+        summary: "Classical fourth-order Runge-Kutta, fixed step, on the first-order form; dense output by cubic Hermite interpolation.",
+        fields: &[req("step", "s", "the step h, > 0 (the last step is shortened to land on t_end)")],
+    },
+    PluginDoc {
+        kind: Kind::Solver,
+        type_name: "dopri5",
+        summary: "Dormand-Prince 5(4) with FSAL, Hairer's error norm and PI step control, 4th-order dense output \
+                  (the step sequence of Hairer's dopri5.f); stiffness is reported in the notes. All fields optional.",
+        fields: &[
+            opt("rtol", "-", "1e-6", "relative tolerance, > 0"),
+            opt("atol", "state units", "1e-12", "absolute tolerance (m, rad, m/s, rad/s), > 0"),
+            opt("h0", "s", "Hairer's heuristic", "initial step"),
+            opt("h_max", "s", "t_end - t0", "largest step"),
+            opt("h_min", "s", "0.0", "smallest step before the run fails (0: only the round-off limit)"),
+            opt("max_steps", "-", "1000000", "most steps (accepted and rejected) before the run fails"),
+            opt("safety", "-", "0.9", "safety factor of the step control"),
+            opt("fac_min", "-", "0.2", "smallest step ratio h_new / h"),
+            opt("fac_max", "-", "10.0", "largest step ratio h_new / h"),
+            opt("beta", "-", "0.04", "PI-control exponent"),
+            opt("stiffness_check", "-", "1000", "stiffness test every this many accepted steps (0 disables it)"),
+        ],
+    },
+    PluginDoc {
+        kind: Kind::Solver,
+        type_name: "newmark",
+        summary: "Newmark-beta on the second-order form (average acceleration by default), HHT-alpha as an option; \
+                  Newton iterations with the model's Jacobians for nonlinear forces.",
+        fields: &[
+            req("step", "s", "the step h, > 0"),
+            opt("gamma", "-", "1/2 (1/2 - alpha with HHT)", "Newmark gamma"),
+            opt("beta", "-", "1/4 ((1 - alpha)^2 / 4 with HHT)", "Newmark beta"),
+            opt("alpha", "-", "0.0", "HHT alpha in [-1/3, 0]; 0 is plain Newmark"),
+            opt("newton_tol", "-", "1e-10", "Newton convergence tolerance on the acceleration update, relative"),
+            opt("max_iterations", "-", "20", "Newton iteration cap per step (the run fails beyond it)"),
+        ],
+    },
+    PluginDoc {
         kind: Kind::Analysis,
         type_name: "campbell",
         summary: "Natural frequencies (Hz), damping ratios and forward/backward whirl versus rotor speed, \
@@ -287,6 +327,99 @@ pub const PLUGINS: &[PluginDoc] = &[
             ),
         ],
     },
+    PluginDoc {
+        kind: Kind::Analysis,
+        type_name: "time_response",
+        summary: "Time integration from t = 0 to t_end with any solver. Writes <name>.csv (t, x, y, z, theta_x, \
+                  theta_y, x_<bearing>, y_<bearing>..., then the velocities x_dot...), <name>_fft.csv (frequency_hz and \
+                  the Hann-windowed one-sided amplitude spectrum of each column), <name>_poincare.csv (the state once \
+                  per revolution, t = k 2 pi / Omega, from dense output), the orbit, FFT and Poincare plots, and in \
+                  summary.json the solver statistics, the FFT peaks and the verdict (periodic / quasi-periodic / unclassified).",
+        fields: &[
+            req("name", "-", "names the output files and the summary entry"),
+            req("t_end", "s", "end of the integration, > 0"),
+            opt("output_from", "s", "0.0", "start of the recorded (steady-state) window, 0 <= output_from <= t_end"),
+            req("output_step", "s", "uniform output grid step (dense output), > 0"),
+            opt(
+                "initial_state",
+                "-",
+                "{ type = \"rest\" }",
+                "{ type = \"rest\" }, { type = \"linear_steady_state\" } (the analytical steady state of the linear time-invariant part) or { type = \"state\", q = [..], qd = [..] } (SI, DOF order)",
+            ),
+            req("solver", "-", "the integrator, an inline table with its `type` (see Solvers)"),
+            opt(
+                "peaks",
+                "-",
+                "{ threshold = 1e-3, half_width = 3, max_peaks = 20 }",
+                "spectral peak detection: relative threshold, half width in bins, most peaks",
+            ),
+            opt(
+                "verdict",
+                "-",
+                "library defaults",
+                "Poincare classification thresholds: { point_tolerance = 1e-3, max_period = 12, max_curves = 8, min_curve_points = 12, max_angle_gap = pi/2, max_variation = 8 }",
+            ),
+        ],
+    },
+    PluginDoc {
+        kind: Kind::Analysis,
+        type_name: "harmonic_balance",
+        summary: "Periodic steady state by harmonic balance (AFT, Newton with exact Jacobians), at the model's own \
+                  parameters or continued (pseudo-arc-length) in the rotor speed or an excitation frequency, with \
+                  Hill stability. Writes <name>.csv (parameter, amp_<dof>, amax_<point>, harmonic amplitudes of x and \
+                  y, stable, leading_multiplier), <name>_harmonics.csv (raw coefficients) and the response curve \
+                  (unstable parts dashed, turning points marked) or, for a single point, the orbits.",
+        fields: &[
+            req("name", "-", "names the output files and the summary entry"),
+            req("harmonics", "-", "H >= 1, the highest harmonic of the fundamental"),
+            opt("samples", "-", "alias-free minimum", "N, AFT samples per period, >= 2H + 1"),
+            opt("fundamental_hz", "Hz", "common divisor of the excitation frequencies", "the fundamental frequency"),
+            opt("max_denominator", "-", "16", "largest denominator q of a frequency ratio p/q still called commensurate"),
+            opt("newton_tolerance", "-", "1e-10", "Newton converged when ||R|| <= newton_tolerance ||P F||"),
+            opt("newton_iterations", "-", "30", "Newton iteration cap"),
+            opt("stability", "-", "true", "Hill's-method stability of each point"),
+            opt(
+                "continuation",
+                "-",
+                "none (a single point)",
+                "pseudo-arc-length continuation, an inline table (fields below)",
+            ),
+            req(
+                "continuation.parameter",
+                "-",
+                "\"excitation_frequency\" (range in Hz) or \"speed\" (range in rpm; unbalance and frequency_ratio excitations follow)",
+            ),
+            opt("continuation.excitation", "-", "0", "index into [[excitations]] of the excitation whose frequency is the parameter"),
+            req("continuation.start", "Hz or rpm", "start of the range"),
+            req("continuation.stop", "Hz or rpm", "end of the range (below start to continue downwards)"),
+            req("continuation.step", "Hz or rpm", "initial arc-length step, > 0"),
+            opt("continuation.min_step", "Hz or rpm", "step / 1000", "smallest step before the continuation is stuck"),
+            opt("continuation.max_step", "Hz or rpm", "10 step", "largest step"),
+            opt("continuation.max_points", "-", "2000", "most points"),
+            opt("continuation.corrector_iterations", "-", "10", "Newton iterations of one corrector before the step is halved"),
+        ],
+    },
+    PluginDoc {
+        kind: Kind::Analysis,
+        type_name: "rapier_crosscheck",
+        summary: "The rigid rotor rebuilt as a rapier3d-f64 rigid-body simulation (springs as the bearing laws, kinematic \
+                  base) and compared with the ODE model (dopri5, rtol 1e-10) from the same initial state (the steady \
+                  state of the linear time-invariant part) at a series of time steps; rapier extrapolated to dt -> 0. \
+                  Writes <name>.csv (dt, quantity, kind, ode, rapier, relative_difference), max_relative_error and \
+                  observed_order in summary.json, and the overlaid orbits. All fields optional. `whirl crosscheck CONFIG` runs only this.",
+        fields: &[
+            req("name", "-", "names the output files and the summary entry"),
+            opt("dts", "s", "[5e-5, 2.5e-5, 1.25e-5]", "rapier time steps, coarse to fine, at least two (three for the observed order)"),
+            opt(
+                "window",
+                "-",
+                "{ revolutions = 8.0 }",
+                "the compared window from t = 0: { revolutions = .. } or { seconds = .. }",
+            ),
+            opt("extra_harmonics", "-", "[]", "tones compared besides the harmonic loads, as multiples of the spin (e.g. [3.0] for cubic bearings)"),
+            opt("tone_threshold", "-", "0.02", "a tone is compared when its ODE amplitude is at least this fraction of the signal's largest"),
+        ],
+    },
 ];
 
 /// The registered `type` names of plugin trait `T`, as `typetag` lists them when asked for
@@ -301,13 +434,16 @@ where
     }
 }
 
-/// The registered names of `kind` (none for solvers yet).
+/// The registered names of `kind`.
 pub fn registered_names(kind: Kind) -> Vec<String> {
     match kind {
         Kind::Model => registered::<dyn ModelConfig>(),
         Kind::BearingLaw => registered::<dyn BearingLaw>(),
         Kind::Excitation => registered::<dyn Excitation>(),
-        Kind::Solver => Vec::new(),
+        Kind::Solver => {
+            let _ = whirl_solvers::ensure_linked();
+            registered::<dyn Solver>()
+        }
         Kind::Analysis => registered::<dyn Analysis>(),
     }
 }
@@ -479,9 +615,7 @@ mod tests {
                 documented(kind),
                 "{kind:?}: registry vs plugins::PLUGINS"
             );
-            if kind != Kind::Solver {
-                assert!(!reg.is_empty(), "{kind:?}: nothing registered");
-            }
+            assert!(!reg.is_empty(), "{kind:?}: nothing registered");
         }
     }
 
@@ -504,11 +638,13 @@ mod tests {
         let mut v: Vec<String> = p
             .fields
             .iter()
-            .filter_map(|f| match (nested, f.name.split_once("[].")) {
-                (None, None) => Some(f.name.to_string()),
-                (Some(parent), Some((pp, child))) if pp == parent => Some(child.to_string()),
-                _ => None,
-            })
+            .filter_map(
+                |f| match (nested, f.name.split_once("[].").or(f.name.split_once('.'))) {
+                    (None, None) => Some(f.name.to_string()),
+                    (Some(parent), Some((pp, child))) if pp == parent => Some(child.to_string()),
+                    _ => None,
+                },
+            )
             .collect();
         v.sort();
         v
@@ -547,6 +683,43 @@ mod tests {
             serde_fields::<HarmonicResponse>(""),
             documented_fields("harmonic_response", None)
         );
+        use whirl_core::solver::TimeResponseParams;
+        use whirl_solvers::harmonic_balance::{ContinuationParams, HarmonicBalanceParams};
+        use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
+        use whirl_validation::rapier::CrosscheckParams;
+        assert_eq!(
+            serde_fields::<Rk4Params>(""),
+            documented_fields("rk4", None)
+        );
+        assert_eq!(
+            serde_fields::<Dopri5Params>(""),
+            documented_fields("dopri5", None)
+        );
+        assert_eq!(
+            serde_fields::<NewmarkParams>(""),
+            documented_fields("newmark", None)
+        );
+        let with_name = |mut v: Vec<String>| {
+            v.push("name".into());
+            v.sort();
+            v
+        };
+        assert_eq!(
+            with_name(serde_fields::<TimeResponseParams>("")),
+            documented_fields("time_response", None)
+        );
+        assert_eq!(
+            with_name(serde_fields::<HarmonicBalanceParams>("")),
+            documented_fields("harmonic_balance", None)
+        );
+        assert_eq!(
+            serde_fields::<ContinuationParams>(""),
+            documented_fields("harmonic_balance", Some("continuation"))
+        );
+        assert_eq!(
+            with_name(serde_fields::<CrosscheckParams>("")),
+            documented_fields("rapier_crosscheck", None)
+        );
         let mut top: Vec<String> = TOP_LEVEL.iter().map(|f| f.name.to_string()).collect();
         top.sort();
         assert_eq!(serde_fields::<crate::Config>(""), top);
@@ -561,7 +734,7 @@ mod tests {
                 assert!(l.contains(f.name), "{}", f.name);
             }
         }
-        assert!(l.contains("Solvers") && l.contains("none registered yet"));
+        assert!(l.contains("Solvers") && !l.contains("none registered yet"));
         assert!(!l.contains("not yet described"), "{l}");
     }
 

@@ -61,7 +61,7 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
     for (i, a) in config.analyses.iter().enumerate() {
         let t0 = Instant::now();
         let out = a
-            .run(model.as_ref(), ctx)
+            .run_in(config, model.as_ref(), ctx)
             .map_err(|e| in_analysis(i, a.name(), e))?;
         let secs = t0.elapsed().as_secs_f64();
         let mut entry = Map::new();
@@ -116,6 +116,57 @@ pub fn write(report: &mut RunReport, out_dir: &Path) -> Result<()> {
 pub fn run_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<RunReport> {
     let config = Config::read(path)?;
     let mut report = run_config(&config, &path.display().to_string(), ctx)?;
+    write(&mut report, out_dir)?;
+    Ok(report)
+}
+
+/// Parses and validates the config at `path` (model, excitations, every analysis) without
+/// running anything; returns a one-line description of what it would run.
+pub fn check_file(path: &Path) -> Result<String> {
+    let config = Config::read(path)?;
+    config.build()?;
+    Ok(format!(
+        "{}: ok: {}; {} excitation(s); analyses: {}",
+        path.display(),
+        config.model.describe(),
+        config.excitations.len(),
+        config
+            .analyses
+            .iter()
+            .map(|a| format!("{} ({})", a.name(), a.typetag_name()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ))
+}
+
+/// The config's `rapier_crosscheck` analysis (the first), or the defaults named `crosscheck`.
+fn crosscheck_of(config: &Config) -> Result<crate::analyses::RapierCrosscheck> {
+    use crate::analyses::RapierCrosscheck;
+    for a in &config.analyses {
+        if a.typetag_name() == "rapier_crosscheck" {
+            let mut t = toml::Table::try_from(a.as_ref())
+                .map_err(|e| Error::numerical("rapier_crosscheck", e.to_string()))?;
+            t.remove("type");
+            return toml::Value::Table(t)
+                .try_into::<RapierCrosscheck>()
+                .map_err(|e| Error::numerical("rapier_crosscheck", e.to_string()));
+        }
+    }
+    Ok(RapierCrosscheck::with_defaults("crosscheck"))
+}
+
+/// `whirl crosscheck`: runs only the rapier cross-check on the model and excitations of the
+/// config at `path` (its `rapier_crosscheck` table if it has one, else the defaults) and writes
+/// `<name>.csv`, the plot and `summary.json` into `out_dir`.
+pub fn crosscheck_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<RunReport> {
+    let config = Config::read(path)?;
+    let rc = crosscheck_of(&config)?;
+    let only = Config {
+        model: config.model,
+        excitations: config.excitations,
+        analyses: vec![Box::new(rc)],
+    };
+    let mut report = run_config(&only, &path.display().to_string(), ctx)?;
     write(&mut report, out_dir)?;
     Ok(report)
 }

@@ -9,12 +9,21 @@
 
 pub mod campbell;
 pub mod frequency_response;
+pub mod harmonic_balance;
 pub mod harmonic_response;
+pub mod rapier_crosscheck;
+pub mod time_response;
 
 pub use campbell::Campbell;
 pub use frequency_response::FrequencyResponse;
+pub use harmonic_balance::HarmonicBalance;
 pub use harmonic_response::HarmonicResponse;
+pub use rapier_crosscheck::RapierCrosscheck;
+pub use time_response::TimeResponse;
 
+use crate::config::Config;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
 use serde_json::{Map, Value};
 use std::fmt::Debug;
 use whirl_core::{Model, Result};
@@ -76,4 +85,82 @@ pub trait Analysis: Send + Sync + Debug {
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()>;
     /// Runs the analysis on `model` (its speed and excitations as the config gives them).
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput>;
+    /// [`Analysis::validate`] with the config the model was built from, for analyses that
+    /// rebuild the model (a continuation in an excitation frequency, the rapier world).
+    fn validate_in(&self, field: &str, config: &Config, model: &dyn Model) -> Result<()> {
+        let _ = config;
+        self.validate(field, model)
+    }
+    /// [`Analysis::run`] with the config the model was built from (what the runner calls).
+    fn run_in(&self, config: &Config, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        let _ = config;
+        self.run(model, ctx)
+    }
 }
+
+/// Splits an analysis table into its `name` and the library's parameter struct `T` (which
+/// denies unknown fields itself): the analyses that wrap a library `Params` type use it, so
+/// the config fields are exactly the library's.
+pub fn split_named<T: DeserializeOwned>(
+    mut table: toml::Table,
+) -> std::result::Result<(String, T), String> {
+    let name = match table.remove("name") {
+        Some(toml::Value::String(s)) => s,
+        Some(v) => {
+            return Err(format!(
+                "invalid type: {} for `name`, expected a string",
+                v.type_str()
+            ))
+        }
+        None => {
+            // An unknown field is reported before a missing name, as serde would.
+            let params =
+                T::deserialize(toml::Value::Table(table)).map_err(|e| e.message().to_string());
+            return Err(params
+                .err()
+                .unwrap_or_else(|| "missing field `name`".into()));
+        }
+    };
+    let params = T::deserialize(toml::Value::Table(table)).map_err(|e| e.message().to_string())?;
+    Ok((name, params))
+}
+
+/// The table of `params` with `name` added (the inverse of [`split_named`]).
+pub fn named_table<T: Serialize>(
+    name: &str,
+    params: &T,
+) -> std::result::Result<toml::Table, String> {
+    let mut t = toml::Table::try_from(params).map_err(|e| e.to_string())?;
+    t.insert("name".into(), toml::Value::String(name.to_string()));
+    Ok(t)
+}
+
+/// `Serialize` and `Deserialize` for an analysis struct `{ name: String, params: P }` through
+/// [`split_named`] / [`named_table`].
+macro_rules! named_params_serde {
+    ($ty:ident, $params:ty) => {
+        impl serde::Serialize for $ty {
+            fn serialize<S: serde::Serializer>(
+                &self,
+                s: S,
+            ) -> std::result::Result<S::Ok, S::Error> {
+                use serde::ser::Error as _;
+                super::named_table(&self.name, &self.params)
+                    .map_err(S::Error::custom)?
+                    .serialize(s)
+            }
+        }
+        impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(
+                d: D,
+            ) -> std::result::Result<Self, D::Error> {
+                use serde::de::Error as _;
+                let table = toml::Table::deserialize(d)?;
+                let (name, params) =
+                    super::split_named::<$params>(table).map_err(D::Error::custom)?;
+                Ok($ty { name, params })
+            }
+        }
+    };
+}
+pub(crate) use named_params_serde;

@@ -111,6 +111,19 @@ pub struct CrosscheckSummary {
 pub struct CrosscheckReport {
     pub rows: Vec<CrosscheckRow>,
     pub summary: CrosscheckSummary,
+    /// The compared signals at the finest dt (for plots; not serialized).
+    #[serde(skip)]
+    pub signals: Signals,
+}
+
+/// The compared signals of one run, sampled at `times` (s): `names[i]` (`disk.x`, ...) has
+/// `ode[i]` and `rapier[i]` (m).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Signals {
+    pub names: Vec<String>,
+    pub times: Vec<f64>,
+    pub ode: Vec<Vec<f64>>,
+    pub rapier: Vec<Vec<f64>>,
 }
 
 impl CrosscheckReport {
@@ -591,8 +604,18 @@ pub fn crosscheck(
             (spin - spec.speed).abs() / spec.speed.abs()
         ));
     }
+    let finest = params.dts[n - 1];
+    let signals = Signals {
+        times: (0..f.ode_signals.first().map_or(0, |v| v.len()))
+            .map(|j| j as f64 * finest)
+            .collect(),
+        names,
+        ode: f.ode_signals.clone(),
+        rapier: f.rapier_signals.clone(),
+    };
     Ok(CrosscheckReport {
         rows,
+        signals,
         summary: CrosscheckSummary {
             reference: reference.describe(),
             dts: params.dts.clone(),
@@ -639,6 +662,7 @@ impl CrosscheckCase {
             if a.get("type").and_then(|t| t.as_str()) == Some(ANALYSIS) {
                 let mut t = a.clone();
                 t.remove("type");
+                t.remove("name"); // the CLI's; names its output files
                 params = toml::Value::Table(t)
                     .try_into()
                     .map_err(|e| Error::invalid(format!("analyses[{i}]"), format!("{e}")))?;

@@ -62,7 +62,7 @@ mod run;
 pub use build::{BearingSpec, RapierRotor, RotorSpec, ANALYSIS};
 pub use compare::{
     crosscheck, hann_amplitude, CrosscheckCase, CrosscheckParams, CrosscheckReport, CrosscheckRow,
-    CrosscheckSummary, Quantity, Window,
+    CrosscheckSummary, Quantity, Signals, Window,
 };
 pub use reference::{ClosureReference, History, Reference, State, SteadyStateReference};
 pub use run::run;

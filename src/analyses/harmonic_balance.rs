@@ -1,0 +1,326 @@
+//! `type = "harmonic_balance"`: periodic steady states by harmonic balance, at the model's own
+//! parameters or continued in the rotor speed or an excitation frequency (with stability).
+//!
+//! The numerics are [`whirl_solvers::harmonic_balance::run`] (AFT, Newton with exact Jacobians,
+//! pseudo-arc-length continuation, Hill's method). The table's fields are exactly those of
+//! [`HarmonicBalanceParams`] plus `name`.
+//!
+//! Outputs: `<name>.csv` (one row per point: the parameter, `amp_<dof>`, `amax_<point>`, the
+//! harmonic amplitudes of x and y, `stable`, `leading_multiplier`), `<name>_harmonics.csv` (the
+//! raw Fourier coefficients), and the plot `<name>`: for a continuation the response curve
+//! (A_max of the disk and each bearing against the parameter, unstable parts dashed, turning
+//! points marked), for a single point the orbits over one period.
+
+use super::{named_params_serde, AnalysisOutput, Context};
+use crate::config::Config;
+use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
+use serde_json::json;
+use std::f64::consts::PI;
+use whirl_core::{Error, Model, Result};
+use whirl_solvers::harmonic_balance::{
+    run, ContinuationParameter, HarmonicBalanceParams, HbSolution,
+};
+
+/// The `[[analyses]]` table of `type = "harmonic_balance"`: `name` and the library's
+/// [`HarmonicBalanceParams`] (`harmonics`, `samples`, `fundamental_hz`, `max_denominator`,
+/// `newton_tolerance`, `newton_iterations`, `stability`, `continuation`).
+#[derive(Clone, Debug)]
+pub struct HarmonicBalance {
+    /// Names the output files and the summary entry.
+    pub name: String,
+    pub params: HarmonicBalanceParams,
+}
+
+named_params_serde!(HarmonicBalance, HarmonicBalanceParams);
+
+/// The library's field errors (`harmonics: ...`) as config paths (`analyses[0].harmonics`).
+fn in_table(field: &str, e: Error) -> Error {
+    match e {
+        Error::Invalid { field: f, message } => Error::Invalid {
+            field: format!("{field}.{f}"),
+            message,
+        },
+        other => other,
+    }
+}
+
+/// Samples of the reconstructed orbit per period of the fundamental (single-point plot).
+const ORBIT_SAMPLES: usize = 720;
+
+#[typetag::serde(name = "harmonic_balance")]
+impl super::Analysis for HarmonicBalance {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
+        self.params.validate().map_err(|e| in_table(field, e))?;
+        if let Some(c) = &self.params.continuation {
+            if c.parameter == ContinuationParameter::ExcitationFrequency
+                && c.excitation >= model.excitations().len()
+            {
+                return Err(Error::invalid(
+                    format!("{field}.continuation.excitation"),
+                    format!(
+                        "index {} is out of range: the config has {} excitations",
+                        c.excitation,
+                        model.excitations().len()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        let sol = run(model, None, &self.params)?;
+        self.output(model, &sol, ctx)
+    }
+
+    fn run_in(&self, config: &Config, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        let sol = run(model, Some(config.model.as_ref()), &self.params)?;
+        self.output(model, &sol, ctx)
+    }
+}
+
+impl HarmonicBalance {
+    fn output(&self, model: &dyn Model, sol: &HbSolution, ctx: &Context) -> Result<AnalysisOutput> {
+        let mut out = AnalysisOutput {
+            notes: sol.notes.clone(),
+            ..Default::default()
+        };
+        out.file(
+            format!("{}.csv", self.name),
+            sol.csv().to_string().into_bytes(),
+        );
+        out.file(
+            format!("{}_harmonics.csv", self.name),
+            sol.harmonics_csv().to_string().into_bytes(),
+        );
+        let param = sol.parameter;
+        let to_user = |v: f64| param.map_or(v, |p| p.to_user(v));
+        let stable = sol.points.iter().filter(|p| p.stable == Some(true)).count();
+        let unstable = sol
+            .points
+            .iter()
+            .filter(|p| p.stable == Some(false))
+            .count();
+        let turning: Vec<f64> = sol
+            .turning_points
+            .iter()
+            .filter_map(|&i| sol.points.get(i))
+            .map(|p| to_user(p.parameter))
+            .collect();
+        let s = &mut out.summary;
+        s.insert(
+            "parameter".into(),
+            json!(param.map(|p| p.column()).unwrap_or("single point")),
+        );
+        s.insert("harmonics".into(), json!(sol.harmonics));
+        s.insert("samples".into(), json!(sol.samples));
+        s.insert(
+            "fundamental_hz".into(),
+            json!(sol.points.first().map(|p| p.fundamental / (2.0 * PI))),
+        );
+        s.insert(
+            "sources".into(),
+            json!(sol
+                .sources
+                .iter()
+                .map(|(n, m)| json!({"source": n, "multiple": m}))
+                .collect::<Vec<_>>()),
+        );
+        s.insert("points".into(), json!(sol.points.len()));
+        s.insert("stable_points".into(), json!(stable));
+        s.insert("unstable_points".into(), json!(unstable));
+        s.insert("turning_points".into(), json!(turning));
+        s.insert("complete".into(), json!(sol.complete));
+        if param.is_none() {
+            if let Some(p) = sol.points.first() {
+                let mut a = serde_json::Map::new();
+                for (n, v) in sol.orbit_points.iter().zip(&p.orbit_amplitude) {
+                    a.insert(n.clone(), json!(v));
+                }
+                s.insert("amax".into(), serde_json::Value::Object(a));
+                s.insert("stable".into(), json!(p.stable));
+                s.insert("leading_multiplier".into(), json!(p.leading_multiplier));
+                s.insert("newton_iterations".into(), json!(p.newton_iterations));
+                out.report.push(format!(
+                    "H = {}, N = {}; A_max: {}; {}",
+                    sol.harmonics,
+                    sol.samples,
+                    sol.orbit_points
+                        .iter()
+                        .zip(&p.orbit_amplitude)
+                        .map(|(n, v)| format!("{n} {v:.4e} m"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    match p.stable {
+                        Some(true) => "stable".to_string(),
+                        Some(false) => format!(
+                            "unstable (leading multiplier {:.4})",
+                            p.leading_multiplier.unwrap_or(f64::NAN)
+                        ),
+                        None => "stability not computed".to_string(),
+                    }
+                ));
+            }
+        } else {
+            out.report.push(format!(
+                "H = {}, N = {}: {} points ({stable} stable, {unstable} unstable), turning points at {}{}",
+                sol.harmonics,
+                sol.samples,
+                sol.points.len(),
+                if turning.is_empty() {
+                    "none".to_string()
+                } else {
+                    turning
+                        .iter()
+                        .map(|v| format!("{v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                },
+                if sol.complete {
+                    ""
+                } else {
+                    " (incomplete: max_points reached)"
+                }
+            ));
+        }
+        if ctx.plots {
+            let fig = if param.is_some() {
+                curve_figure(&self.name, sol)
+            } else {
+                orbit_figure(&self.name, model, sol)
+            };
+            out.plot(&self.name, &fig)?;
+        }
+        Ok(out)
+    }
+}
+
+/// Runs of consecutive points with the same stability: `(first, last, stable)`, each run
+/// sharing its end point with the next so the curve stays connected.
+fn stability_runs(stable: &[Option<bool>]) -> Vec<(usize, usize, bool)> {
+    let mut runs = Vec::new();
+    if stable.is_empty() {
+        return runs;
+    }
+    let is = |i: usize| stable[i] != Some(false);
+    let mut start = 0;
+    for i in 1..stable.len() {
+        if is(i) != is(start) {
+            runs.push((start, i, is(start)));
+            start = i;
+        }
+    }
+    runs.push((start, stable.len() - 1, is(start)));
+    runs
+}
+
+/// A_max (µm) of the disk and each bearing against the parameter; unstable parts dashed,
+/// turning points marked.
+pub fn curve_figure(name: &str, sol: &HbSolution) -> Figure {
+    let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
+    let x_label = match p {
+        ContinuationParameter::ExcitationFrequency => "excitation frequency (Hz)",
+        ContinuationParameter::Speed => "rotor speed (rpm)",
+    };
+    let mut panel = Panel::new(
+        format!(
+            "Harmonic balance \"{name}\" (H = {}): solid stable, dashed unstable",
+            sol.harmonics
+        ),
+        x_label,
+        "A_max (µm)",
+    );
+    panel.legend = Legend::Outside;
+    let stable: Vec<Option<bool>> = sol.points.iter().map(|q| q.stable).collect();
+    let runs = stability_runs(&stable);
+    for (k, point) in sol.orbit_points.iter().enumerate() {
+        let xy: Vec<(f64, f64)> = sol
+            .points
+            .iter()
+            .map(|q| (p.to_user(q.parameter), q.orbit_amplitude[k] * 1e6))
+            .collect();
+        let mut labelled = false;
+        for &(a, b, st) in &runs {
+            let label = if labelled {
+                None
+            } else {
+                labelled = true;
+                Some(point.clone())
+            };
+            let s = Series::line(label, xy[a..=b].to_vec(), plot::color(k));
+            panel.series.push(if st { s } else { s.dashed() });
+        }
+        let folds: Vec<(f64, f64)> = sol
+            .turning_points
+            .iter()
+            .filter_map(|&i| xy.get(i).copied())
+            .collect();
+        if !folds.is_empty() {
+            let mut s = Series::scatter(
+                (k == 0).then(|| "turning point".to_string()),
+                folds,
+                plotters::style::BLACK,
+                Marker::Triangle,
+            );
+            s.marker_size = 6;
+            panel.series.push(s);
+        }
+    }
+    if stable.contains(&Some(false)) {
+        // A legend entry for the dashed style.
+        panel.series.push(
+            Series::line(
+                Some("unstable".to_string()),
+                Vec::new(),
+                plotters::style::RGBColor(90, 90, 90),
+            )
+            .dashed(),
+        );
+    }
+    Figure::single(panel, (1000, 560))
+}
+
+/// The orbits of a single point over one period of the fundamental.
+fn orbit_figure(name: &str, model: &dyn Model, sol: &HbSolution) -> Figure {
+    let points = model.orbit_points();
+    let Some(pt) = sol.points.first() else {
+        return super::harmonic_response::figure(name, &points, &[], &[]);
+    };
+    let period = 2.0 * PI / pt.fundamental;
+    let mut q = vec![0.0; model.ndof()];
+    let mut orbits = vec![Vec::with_capacity(ORBIT_SAMPLES + 1); points.len()];
+    for i in 0..=ORBIT_SAMPLES {
+        pt.response(period * i as f64 / ORBIT_SAMPLES as f64, &mut q);
+        for (k, p) in points.iter().enumerate() {
+            orbits[k].push((
+                whirl_core::analysis::harmonic::dot(&p.x_row, &q),
+                whirl_core::analysis::harmonic::dot(&p.y_row, &q),
+            ));
+        }
+    }
+    let mut fig = super::harmonic_response::figure(name, &points, &orbits, &pt.orbit_amplitude);
+    fig.title = Some(format!(
+        "Harmonic balance \"{name}\" (H = {}): orbits over one period",
+        sol.harmonics
+    ));
+    fig
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_share_their_ends() {
+        let s = [Some(true), Some(true), Some(false), Some(false), Some(true)];
+        assert_eq!(
+            stability_runs(&s),
+            vec![(0, 2, true), (2, 4, false), (4, 4, true)]
+        );
+        assert_eq!(stability_runs(&[None, None]), vec![(0, 1, true)]);
+    }
+}

@@ -1,0 +1,273 @@
+//! `type = "rapier_crosscheck"`: the same rotor as a full rigid-body simulation in
+//! `rapier3d-f64`, compared with the ODE model over one window at a series of time steps
+//! (issue 5; `whirl_validation::rapier`).
+//!
+//! The ODE reference is DOPRI5 with tight tolerances (rtol 1e-10, atol 1e-9 times the largest
+//! initial displacement, 1e-14 m for a 10 µm orbit), sampled through dense output at rapier's
+//! times `n dt`. Both start at t = 0 from the same state: the analytical steady state of the
+//! model's linear time-invariant part (spec section 4). For a linear time-invariant model that
+//! is the steady state itself, so the window holds no transient; for cubic bearings (the linear
+//! part is k1) or base rotation (time-varying terms) it is a documented starting point and the
+//! window holds the transient from identical initial states. The window is the configured one
+//! (default 8 revolutions from t = 0).
+//!
+//! The table's fields are those of [`CrosscheckParams`] plus `name`. Outputs: `<name>.csv`
+//! (`dt,quantity,kind,ode,rapier,relative_difference`, one row per dt and quantity; dt = 0 is
+//! rapier extrapolated to dt -> 0), `summary.json` with the extrapolated `max_relative_error`
+//! and the observed convergence order, and the plot `<name>` (ODE and rapier orbits overlaid,
+//! at the finest dt).
+
+use super::{named_params_serde, AnalysisOutput, Context};
+use crate::config::Config;
+use crate::plot::{self, Figure, Legend, Panel, Series};
+use serde_json::Value;
+use whirl_core::solver::time_response::linear_steady_state;
+use whirl_core::solver::{integrate, Sampler};
+use whirl_core::{Error, Model, Result};
+use whirl_models::rigid_rotor::NDOF;
+use whirl_solvers::Dopri5Params;
+use whirl_validation::rapier::{
+    crosscheck, ClosureReference, CrosscheckParams, CrosscheckReport, RotorSpec, State, Window,
+    ANALYSIS,
+};
+
+/// The `[[analyses]]` table of `type = "rapier_crosscheck"`: `name` and the library's
+/// [`CrosscheckParams`] (`dts`, `window`, `extra_harmonics`, `tone_threshold`; all optional).
+#[derive(Clone, Debug)]
+pub struct RapierCrosscheck {
+    /// Names the output files and the summary entry.
+    pub name: String,
+    pub params: CrosscheckParams,
+}
+
+named_params_serde!(RapierCrosscheck, CrosscheckParams);
+
+/// Relative tolerance of the DOPRI5 reference.
+pub const REFERENCE_RTOL: f64 = 1e-10;
+/// At most this many points per plotted orbit.
+const MAX_PLOT_POINTS: usize = 8000;
+
+impl RapierCrosscheck {
+    /// The defaults, named `name`.
+    pub fn with_defaults(name: &str) -> Self {
+        RapierCrosscheck {
+            name: name.to_string(),
+            params: CrosscheckParams::default(),
+        }
+    }
+
+    /// The cross-check of `model` (built from `config`) against DOPRI5.
+    pub fn report(&self, config: &Config, model: &dyn Model) -> Result<CrosscheckReport> {
+        let spec = RotorSpec::from_model_config(config.model.as_ref(), &config.excitations)?;
+        if model.ndof() != NDOF {
+            return Err(Error::not_applicable(
+                ANALYSIS,
+                format!(
+                    "needs the 5-DOF rigid rotor, the model has {} DOFs",
+                    model.ndof()
+                ),
+            ));
+        }
+        let x0 = linear_steady_state(model, 0.0)?;
+        let mut initial = State {
+            q: [0.0; NDOF],
+            qd: [0.0; NDOF],
+        };
+        initial.q.copy_from_slice(&x0[..NDOF]);
+        initial.qd.copy_from_slice(&x0[NDOF..]);
+        let scale = initial.q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let atol = if scale > 0.0 { 1e-9 * scale } else { 1e-14 };
+        let solver = Dopri5Params {
+            rtol: REFERENCE_RTOL,
+            atol,
+            max_steps: 50_000_000,
+            ..Default::default()
+        };
+        let start = if model.is_linear() && model.is_time_invariant() {
+            "from the linear steady state (no transient)"
+        } else {
+            "from the steady state of the model's linear time-invariant part (the window holds the transient from identical initial states)"
+        };
+        let reference = ClosureReference {
+            description: format!("dopri5 rtol {REFERENCE_RTOL:.0e}, atol {atol:.1e}, {start}"),
+            initial,
+            f: |init: &State, times: &[f64], out: &mut Vec<[f64; NDOF]>| {
+                out.clear();
+                let Some(&t_end) = times.last() else {
+                    return Ok(());
+                };
+                if t_end <= 0.0 {
+                    out.extend(times.iter().map(|_| init.q));
+                    return Ok(());
+                }
+                let x: Vec<f64> = init.q.iter().chain(&init.qd).copied().collect();
+                let mut sampler = Sampler::new(times.to_vec());
+                integrate(&solver, model, 0.0, &x, t_end, &mut [&mut sampler])?;
+                for s in &sampler.states {
+                    let mut q = [0.0; NDOF];
+                    q.copy_from_slice(&s[..NDOF]);
+                    out.push(q);
+                }
+                Ok(())
+            },
+        };
+        crosscheck(&spec, model, &reference, &self.params)
+    }
+}
+
+#[typetag::serde(name = "rapier_crosscheck")]
+impl super::Analysis for RapierCrosscheck {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn validate(&self, field: &str, _model: &dyn Model) -> Result<()> {
+        let p = &self.params;
+        if p.dts.len() < 2 {
+            return Err(Error::invalid(
+                format!("{field}.dts"),
+                "give at least two time steps (three for the observed order)",
+            ));
+        }
+        for (i, dt) in p.dts.iter().enumerate() {
+            whirl_core::error::require_positive(&format!("{field}.dts[{i}]"), *dt)?;
+            if i > 0 && *dt >= p.dts[i - 1] {
+                return Err(Error::invalid(
+                    format!("{field}.dts[{i}]"),
+                    format!(
+                        "time steps must decrease (coarse to fine), got {dt} after {}",
+                        p.dts[i - 1]
+                    ),
+                ));
+            }
+        }
+        match p.window {
+            Window::Seconds(s) => {
+                whirl_core::error::require_positive(&format!("{field}.window.seconds"), s)?
+            }
+            Window::Revolutions(r) => {
+                whirl_core::error::require_positive(&format!("{field}.window.revolutions"), r)?
+            }
+        }
+        whirl_core::error::require_non_negative(
+            &format!("{field}.tone_threshold"),
+            p.tone_threshold,
+        )
+    }
+
+    fn validate_in(&self, field: &str, config: &Config, model: &dyn Model) -> Result<()> {
+        self.validate(field, model)?;
+        let spec = RotorSpec::from_model_config(config.model.as_ref(), &config.excitations)?;
+        if spec.has_base_yaw() {
+            return Err(Error::not_applicable(
+                format!("{field} ({ANALYSIS})"),
+                "base yaw (rotation_z): the ODE model drops its tilt and spin couplings (spec section 3), so rapier and the model are not expected to agree",
+            ));
+        }
+        if let (Window::Revolutions(_), 0.0) = (self.params.window, spec.speed) {
+            return Err(Error::invalid(
+                format!("{field}.window"),
+                "the rotor does not spin: give the window in seconds, window = { seconds = .. }",
+            ));
+        }
+        Ok(())
+    }
+
+    fn run(&self, _model: &dyn Model, _ctx: &Context) -> Result<AnalysisOutput> {
+        Err(Error::not_applicable(
+            ANALYSIS,
+            "needs the model config to build the rapier world (run it through a config)",
+        ))
+    }
+
+    fn run_in(&self, config: &Config, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        let report = self.report(config, model)?;
+        let mut out = AnalysisOutput {
+            notes: report.summary.notes.clone(),
+            ..Default::default()
+        };
+        out.file(format!("{}.csv", self.name), report.to_csv().into_bytes());
+        if let Value::Object(m) = serde_json::to_value(&report.summary)
+            .map_err(|e| Error::numerical("summary.json", e.to_string()))?
+        {
+            for (k, v) in m {
+                if k != "notes" {
+                    out.summary.insert(k, v);
+                }
+            }
+        }
+        out.report.extend(
+            report
+                .table()
+                .lines()
+                .filter(|l| !l.starts_with("note: "))
+                .map(str::to_string),
+        );
+        if ctx.plots {
+            out.plot(&self.name, &figure(&self.name, &report))?;
+        }
+        Ok(out)
+    }
+}
+
+/// ODE and rapier orbits (µm) overlaid, disk and each bearing, at the finest dt.
+pub fn figure(name: &str, report: &CrosscheckReport) -> Figure {
+    let s = &report.signals;
+    let dt = report.summary.dts.last().copied().unwrap_or(0.0);
+    let mut panels = Vec::new();
+    for k in 0..s.names.len() / 2 {
+        let (ix, iy) = (2 * k, 2 * k + 1);
+        let label = s.names[ix].trim_end_matches(".x").to_string();
+        let xy = |a: &[f64], b: &[f64]| -> Vec<(f64, f64)> {
+            let stride = a.len().div_ceil(MAX_PLOT_POINTS).max(1);
+            a.iter()
+                .zip(b)
+                .step_by(stride)
+                .map(|(x, y)| (x * 1e6, y * 1e6))
+                .collect()
+        };
+        let ode = xy(&s.ode[ix], &s.ode[iy]);
+        let rap = xy(&s.rapier[ix], &s.rapier[iy]);
+        let mut p = Panel::new(
+            if k == 0 {
+                label
+            } else {
+                format!("bearing \"{label}\"")
+            },
+            "x (µm)",
+            "y (µm)",
+        );
+        p.equal_aspect = true;
+        p.legend = Legend::UpperRight;
+        p.series.push(
+            Series::line(
+                Some("ODE (dopri5)".to_string()),
+                ode,
+                plotters::style::RGBColor(40, 40, 40),
+            )
+            .width(2),
+        );
+        p.series.push(
+            Series::line(
+                Some(format!("rapier, dt = {dt:.3e} s")),
+                rap,
+                plot::color(k + 1),
+            )
+            .dashed()
+            .width(1),
+        );
+        panels.push(p);
+    }
+    let cols = panels.len().clamp(1, 3);
+    let rows = panels.len().div_ceil(cols).max(1);
+    Figure {
+        title: Some(format!(
+            "rapier cross-check \"{name}\": max relative error {:.2e} (extrapolated), order {:.2}",
+            report.summary.max_relative_error, report.summary.observed_order
+        )),
+        rows,
+        cols,
+        panel_size: (500, 500),
+        panels,
+    }
+}
