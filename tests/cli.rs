@@ -333,7 +333,7 @@ fn unknown_types_list_the_known_ones() {
         &[
             "analyses[1]",
             "unknown variant `sweep`",
-            "`campbell`, `frequency_response`, `harmonic_response`",
+            "`campbell`, `frequency_response`, `harmonic_balance`, `harmonic_response`, `rapier_crosscheck`, `time_response`",
         ],
     );
     expect_error(
