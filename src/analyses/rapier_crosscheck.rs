@@ -239,6 +239,19 @@ pub fn figure(name: &str, report: &CrosscheckReport) -> Figure {
         );
         p.equal_aspect = true;
         p.legend = Legend::UpperRight;
+        // Head room above the orbit for the legend.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &(x, y) in ode.iter().chain(&rap) {
+            if x.is_finite() && y.is_finite() {
+                lo = lo.min(x.min(y));
+                hi = hi.max(x.max(y));
+            }
+        }
+        if lo < hi {
+            let r = hi - lo;
+            p.x_range = Some((lo - 0.05 * r, hi + 0.05 * r));
+            p.y_range = Some((lo - 0.05 * r, hi + 0.3 * r));
+        }
         p.series.push(
             Series::line(
                 Some("ODE (dopri5)".to_string()),
@@ -262,8 +275,13 @@ pub fn figure(name: &str, report: &CrosscheckReport) -> Figure {
     let rows = panels.len().div_ceil(cols).max(1);
     Figure {
         title: Some(format!(
-            "rapier cross-check \"{name}\": max relative error {:.2e} (extrapolated), order {:.2}",
-            report.summary.max_relative_error, report.summary.observed_order
+            "rapier cross-check \"{name}\": max relative error {:.2e} (extrapolated), order {}",
+            report.summary.max_relative_error,
+            if report.summary.observed_order.is_finite() {
+                format!("{:.2}", report.summary.observed_order)
+            } else {
+                "n/a (two dts)".to_string()
+            }
         )),
         rows,
         cols,
