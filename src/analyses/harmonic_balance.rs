@@ -218,40 +218,33 @@ fn stability_runs(stable: &[Option<bool>]) -> Vec<(usize, usize, bool)> {
     runs
 }
 
-/// A_max (µm) of the disk and each bearing against the parameter; unstable parts dashed,
-/// turning points marked.
-pub fn curve_figure(name: &str, sol: &HbSolution) -> Figure {
+/// One response-curve panel: `curves` (label, value per point) against the parameter;
+/// unstable parts dashed, turning points marked.
+fn curve_panel(
+    title: String,
+    x_label: &str,
+    y_label: &str,
+    sol: &HbSolution,
+    curves: &[(String, Vec<f64>)],
+) -> Panel {
     let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
-    let x_label = match p {
-        ContinuationParameter::ExcitationFrequency => "excitation frequency (Hz)",
-        ContinuationParameter::Speed => "rotor speed (rpm)",
-    };
-    let mut panel = Panel::new(
-        format!(
-            "Harmonic balance \"{name}\" (H = {}): solid stable, dashed unstable",
-            sol.harmonics
-        ),
-        x_label,
-        "A_max (µm)",
-    );
+    let mut panel = Panel::new(title, x_label, y_label);
     panel.legend = Legend::Outside;
     let stable: Vec<Option<bool>> = sol.points.iter().map(|q| q.stable).collect();
     let runs = stability_runs(&stable);
-    for (k, point) in sol.orbit_points.iter().enumerate() {
+    for (k, (label, values)) in curves.iter().enumerate() {
         let xy: Vec<(f64, f64)> = sol
             .points
             .iter()
-            .map(|q| (p.to_user(q.parameter), q.orbit_amplitude[k] * 1e6))
+            .zip(values)
+            .map(|(q, v)| (p.to_user(q.parameter), *v))
             .collect();
-        let mut labelled = false;
-        for &(a, b, st) in &runs {
-            let label = if labelled {
-                None
-            } else {
-                labelled = true;
-                Some(point.clone())
-            };
-            let s = Series::line(label, xy[a..=b].to_vec(), plot::color(k));
+        for (r, &(a, b, st)) in runs.iter().enumerate() {
+            let s = Series::line(
+                (r == 0).then(|| label.clone()),
+                xy[a..=b].to_vec(),
+                plot::color(k),
+            );
             panel.series.push(if st { s } else { s.dashed() });
         }
         let folds: Vec<(f64, f64)> = sol
@@ -281,7 +274,67 @@ pub fn curve_figure(name: &str, sol: &HbSolution) -> Figure {
             .dashed(),
         );
     }
-    Figure::single(panel, (1000, 560))
+    panel
+}
+
+/// The response curve: A_max (µm) of the disk and each bearing against the parameter (left
+/// out when nothing moves laterally), and the amplitude of each DOF that moves (µm, µrad).
+pub fn curve_figure(name: &str, sol: &HbSolution) -> Figure {
+    let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
+    let x_label = match p {
+        ContinuationParameter::ExcitationFrequency => "excitation frequency (Hz)",
+        ContinuationParameter::Speed => "rotor speed (rpm)",
+    };
+    let series = |get: &dyn Fn(&whirl_solvers::harmonic_balance::HbPoint) -> &[f64],
+                  names: &[String]|
+     -> Vec<(String, Vec<f64>)> {
+        names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| {
+                (
+                    n.clone(),
+                    sol.points.iter().map(|q| get(q)[k] * 1e6).collect(),
+                )
+            })
+            .collect()
+    };
+    let orbits = series(&|q| &q.orbit_amplitude, &sol.orbit_points);
+    let dofs = series(&|q| &q.dof_amplitude, &sol.dof_names);
+    let top = |c: &[(String, Vec<f64>)]| {
+        c.iter()
+            .flat_map(|(_, v)| v.iter().copied())
+            .fold(0.0_f64, f64::max)
+    };
+    let dof_top = top(&dofs);
+    let moving: Vec<(String, Vec<f64>)> = dofs
+        .into_iter()
+        .filter(|(_, v)| v.iter().copied().fold(0.0_f64, f64::max) > 1e-6 * dof_top)
+        .collect();
+    let mut panels = Vec::new();
+    let title = |what: &str| {
+        format!(
+            "Harmonic balance \"{name}\" (H = {}): {what}; solid stable, dashed unstable",
+            sol.harmonics
+        )
+    };
+    if top(&orbits) > 1e-6 * dof_top.max(1e-300) && top(&orbits) > 1e-9 {
+        panels.push(curve_panel(
+            title("orbit A_max"),
+            x_label,
+            "A_max (µm)",
+            sol,
+            &orbits,
+        ));
+    }
+    panels.push(curve_panel(
+        title("amplitude per DOF"),
+        x_label,
+        "max |q| (µm, µrad)",
+        sol,
+        &moving,
+    ));
+    Figure::column(None, panels, (1000, 500))
 }
 
 /// The orbits of a single point over one period of the fundamental.
