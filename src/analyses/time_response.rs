@@ -173,7 +173,7 @@ fn xy_um(t: &Table, xc: &str, yc: &str, max: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Symmetric-free square ranges around the data (equal axes), with a 8% margin.
+/// Square ranges around the data (equal axes), with an 8% margin.
 fn square_ranges(pts: &[(f64, f64)]) -> Option<((f64, f64), (f64, f64))> {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
@@ -192,8 +192,11 @@ fn square_ranges(pts: &[(f64, f64)]) -> Option<((f64, f64), (f64, f64))> {
     if !x0.is_finite() {
         return None;
     }
-    let half = ((x1 - x0).max(y1 - y0) / 2.0 * 1.08).max(1e-9);
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    // A periodic section is a few points: keep a window of 5% of their distance from 0.
+    let half = ((x1 - x0).max(y1 - y0) / 2.0 * 1.08)
+        .max(0.05 * cx.hypot(cy))
+        .max(1e-9);
     Some(((cx - half, cx + half), (cy - half, cy + half)))
 }
 
