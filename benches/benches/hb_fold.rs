@@ -9,31 +9,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use whirl_core::ModelConfig;
-use whirl_solvers::harmonic_balance::{
-    run, solve, ContinuationParameter, ContinuationParams, HarmonicBalanceParams,
-};
-use whirl_validation::hb_cases::{fig14_rotor, fold_config, fold_rotor};
+use whirl_solvers::harmonic_balance::{run, solve, HarmonicBalanceParams};
+use whirl_validation::hb_cases::{fig14_rotor, fold_config, fold_params, fold_rotor};
 
 /// Every this many points of the HB curve is time-marched.
 pub const FOLD_MARCH_STRIDE: usize = 20;
-
-fn fold_params(stability: bool) -> HarmonicBalanceParams {
-    HarmonicBalanceParams {
-        stability,
-        continuation: Some(ContinuationParams {
-            parameter: ContinuationParameter::ExcitationFrequency,
-            excitation: 0,
-            start: 25.0,
-            stop: 40.0,
-            step: 0.1,
-            min_step: None,
-            max_step: Some(0.5),
-            max_points: 2000,
-            corrector_iterations: 10,
-        }),
-        ..HarmonicBalanceParams::new(5)
-    }
-}
 
 fn bench(c: &mut Criterion) {
     let (config, exc) = fold_config();

@@ -62,6 +62,29 @@ pub fn fig14_rotor() -> Result<Box<dyn Model>> {
     c.build(&[])
 }
 
+/// The fold curve's continuation: H = 5, excitation frequency 25 -> 40 Hz, step 0.1 Hz (at most
+/// 0.5 Hz), with or without Hill stability (the test and the benchmark share it).
+pub fn fold_params(stability: bool) -> whirl_solvers::harmonic_balance::HarmonicBalanceParams {
+    use whirl_solvers::harmonic_balance::{
+        ContinuationParameter, ContinuationParams, HarmonicBalanceParams,
+    };
+    HarmonicBalanceParams {
+        stability,
+        continuation: Some(ContinuationParams {
+            parameter: ContinuationParameter::ExcitationFrequency,
+            excitation: 0,
+            start: 25.0,
+            stop: 40.0,
+            step: 0.1,
+            min_step: None,
+            max_step: Some(0.5),
+            max_points: 2000,
+            corrector_iterations: 10,
+        }),
+        ..HarmonicBalanceParams::new(5)
+    }
+}
+
 /// The fold case: cubic bearings K1 = 1e8, K3 = 1e16 (per bearing and axis), zeta 0.005, no
 /// unbalance, 1000 rpm, base translation along Z with X0 = [`FOLD_X0`] at 25 Hz (the frequency is
 /// the continuation parameter). The axial mode is a single-DOF Duffing oscillator:

@@ -7,28 +7,13 @@
 mod hb_common;
 
 use whirl_core::units;
-use whirl_solvers::harmonic_balance::{
-    run, solve_from, ContinuationParameter, ContinuationParams, HarmonicBalanceParams, HbSolution,
-};
-use whirl_validation::hb_cases::{fold_backbone, fold_config, fold_rotor};
+use whirl_solvers::harmonic_balance::{run, solve_from, HarmonicBalanceParams, HbSolution};
+use whirl_validation::hb_cases::{self, fold_backbone, fold_config, fold_rotor};
 
 const H: usize = 5;
 
 fn params() -> HarmonicBalanceParams {
-    HarmonicBalanceParams {
-        continuation: Some(ContinuationParams {
-            parameter: ContinuationParameter::ExcitationFrequency,
-            excitation: 0,
-            start: 25.0,
-            stop: 40.0,
-            step: 0.1,
-            min_step: None,
-            max_step: Some(0.5),
-            max_points: 2000,
-            corrector_iterations: 10,
-        }),
-        ..HarmonicBalanceParams::new(H)
-    }
+    hb_cases::fold_params(true)
 }
 
 /// The curve, computed once for all tests of this file.
