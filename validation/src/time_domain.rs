@@ -8,6 +8,7 @@
 //! bearings (spec section 2).
 
 use serde::Deserialize;
+use whirl_core::solver::{InitialState, Solver, TimeResponseParams};
 use whirl_core::{BaseDof, Error, Excitation, Model, ModelConfig, Result};
 use whirl_models::{BaseHarmonic, Coefficients, Cubic, RigidRotorConfig};
 
@@ -15,6 +16,31 @@ use whirl_models::{BaseHarmonic, Coefficients, Cubic, RigidRotorConfig};
 pub const ZETA: f64 = 0.005;
 /// Base translation amplitude X0 of Figs. 6, 15, 16 (m).
 pub const X0: f64 = 2.0e-4;
+
+/// The reference integrator of the paper's time-domain cases: dopri5, rtol 1e-10, atol 1e-14
+/// (amplitudes are ~1e-5 m, so atol sits ~1e-9 below them).
+pub fn reference_dopri5() -> Box<dyn Solver> {
+    Box::new(whirl_solvers::Dopri5Params {
+        rtol: 1e-10,
+        atol: 1e-14,
+        ..Default::default()
+    })
+}
+
+/// A steady-state run of a paper case: [`reference_dopri5`] from the linear part's steady state
+/// (`InitialState::LinearSteadyState`) to `t_end`, recorded from `output_from` every
+/// `output_step` (s); default peak and verdict settings.
+pub fn settled(t_end: f64, output_from: f64, output_step: f64) -> TimeResponseParams {
+    TimeResponseParams {
+        t_end,
+        output_from,
+        output_step,
+        initial_state: InitialState::LinearSteadyState,
+        solver: reference_dopri5(),
+        peaks: Default::default(),
+        verdict: Default::default(),
+    }
+}
 
 /// The Table 1 rotor config at `speed_rpm`, zeta = [`ZETA`], linear bearings.
 pub fn linear_config(speed_rpm: f64) -> RigidRotorConfig {

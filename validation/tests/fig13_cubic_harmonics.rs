@@ -19,30 +19,20 @@
 
 use whirl_core::signal::peaks::amplitude_near;
 use whirl_core::signal::{amplitude_spectrum, Spectrum, Verdict};
-use whirl_core::solver::{time_response, InitialState, TimeResponse, TimeResponseParams};
-use whirl_solvers::Dopri5Params;
-use whirl_validation::time_domain::{fig13, FIG13_BEARINGS};
+use whirl_core::solver::{time_response, TimeResponse, TimeResponseParams};
+use whirl_validation::time_domain::{fig13, settled, FIG13_BEARINGS};
 
 fn run(k1: f64, k3: f64) -> TimeResponse {
     let model = fig13(k1, k3).unwrap();
     time_response(
         model.as_ref(),
         &TimeResponseParams {
-            t_end: 12.0,
-            output_from: 9.6,
-            output_step: 1e-4,
-            initial_state: InitialState::LinearSteadyState,
-            solver: Box::new(Dopri5Params {
-                rtol: 1e-10,
-                atol: 1e-14,
-                ..Default::default()
-            }),
             peaks: whirl_core::signal::PeakParams {
                 threshold: 1e-6,
                 max_peaks: 60,
                 ..Default::default()
             },
-            verdict: Default::default(),
+            ..settled(12.0, 9.6, 1e-4)
         },
     )
     .unwrap()

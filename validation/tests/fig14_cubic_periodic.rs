@@ -13,14 +13,10 @@
 use whirl_core::signal::Verdict;
 use whirl_core::solver::{time_response, InitialState, Solver, TimeResponse, TimeResponseParams};
 use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
-use whirl_validation::time_domain::fig14;
+use whirl_validation::time_domain::{fig14, reference_dopri5};
 
 fn dopri5() -> Box<dyn Solver> {
-    Box::new(Dopri5Params {
-        rtol: 1e-10,
-        atol: 1e-14,
-        ..Default::default()
-    })
+    reference_dopri5()
 }
 
 fn settle() -> TimeResponse {

@@ -11,30 +11,13 @@
 //! is the last 6 s = 4 common periods (every tone on a bin of 1/6 Hz; frequencies interpolated).
 
 use whirl_core::signal::Verdict;
-use whirl_core::solver::{time_response, InitialState, TimeResponseParams};
-use whirl_solvers::Dopri5Params;
-use whirl_validation::time_domain::fig15;
+use whirl_core::solver::time_response;
+use whirl_validation::time_domain::{fig15, settled};
 
 #[test]
 fn fig15_quasi_periodic_with_combination_tones() {
     let model = fig15().unwrap();
-    let r = time_response(
-        model.as_ref(),
-        &TimeResponseParams {
-            t_end: 36.0,
-            output_from: 30.0,
-            output_step: 1e-4,
-            initial_state: InitialState::LinearSteadyState,
-            solver: Box::new(Dopri5Params {
-                rtol: 1e-10,
-                atol: 1e-14,
-                ..Default::default()
-            }),
-            peaks: Default::default(),
-            verdict: Default::default(),
-        },
-    )
-    .unwrap();
+    let r = time_response(model.as_ref(), &settled(36.0, 30.0, 1e-4)).unwrap();
     println!("{:?}\nverdict: {}", r.stats, r.verdict.describe());
     assert!(
         matches!(r.verdict, Verdict::QuasiPeriodic { curves: 1, .. }),

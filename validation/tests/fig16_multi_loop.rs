@@ -14,30 +14,13 @@
 //! the classifier's count is not meaningful (it reports 7; printed, asserted only "not periodic").
 
 use whirl_core::signal::{classify, Verdict};
-use whirl_core::solver::{time_response, InitialState, TimeResponseParams};
-use whirl_solvers::Dopri5Params;
-use whirl_validation::time_domain::fig16;
+use whirl_core::solver::time_response;
+use whirl_validation::time_domain::{fig16, settled};
 
 #[test]
 fn fig16_six_closed_curves() {
     let model = fig16().unwrap();
-    let r = time_response(
-        model.as_ref(),
-        &TimeResponseParams {
-            t_end: 66.0,
-            output_from: 30.0,
-            output_step: 2e-4,
-            initial_state: InitialState::LinearSteadyState,
-            solver: Box::new(Dopri5Params {
-                rtol: 1e-10,
-                atol: 1e-14,
-                ..Default::default()
-            }),
-            peaks: Default::default(),
-            verdict: Default::default(),
-        },
-    )
-    .unwrap();
+    let r = time_response(model.as_ref(), &settled(66.0, 30.0, 2e-4)).unwrap();
     println!(
         "{:?}\nfull-state verdict: {}",
         r.stats,

@@ -10,8 +10,8 @@
 
 use whirl_core::analysis::harmonic::steady_state;
 use whirl_core::solver::{time_response, InitialState, Solver, TimeResponseParams};
-use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
-use whirl_validation::time_domain::fig5;
+use whirl_solvers::{NewmarkParams, Rk4Params};
+use whirl_validation::time_domain::{fig5, reference_dopri5};
 
 fn params(solver: Box<dyn Solver>) -> TimeResponseParams {
     TimeResponseParams {
@@ -30,14 +30,7 @@ fn fig5_orbit_equals_analytical_steady_state() {
     let model = fig5().unwrap();
     let ss = steady_state(model.as_ref()).unwrap();
     let cases: Vec<(Box<dyn Solver>, &str)> = vec![
-        (
-            Box::new(Dopri5Params {
-                rtol: 1e-10,
-                atol: 1e-14,
-                ..Default::default()
-            }),
-            "dopri5 rtol 1e-10 atol 1e-14",
-        ),
+        (reference_dopri5(), "dopri5 rtol 1e-10 atol 1e-14"),
         (Box::new(Rk4Params { step: 1e-4 }), "rk4 h = 1e-4 s"),
         (Box::new(NewmarkParams::new(1e-5)), "newmark h = 1e-5 s"),
     ];

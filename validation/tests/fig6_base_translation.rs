@@ -8,29 +8,12 @@
 //! frequencies are interpolated). dopri5, rtol 1e-10, atol 1e-14.
 
 use whirl_core::analysis::harmonic::steady_state;
-use whirl_core::solver::{time_response, InitialState, TimeResponse, TimeResponseParams};
+use whirl_core::solver::{time_response, TimeResponse};
 use whirl_core::Model;
-use whirl_solvers::Dopri5Params;
-use whirl_validation::time_domain::{fig5, fig6};
+use whirl_validation::time_domain::{fig5, fig6, settled};
 
 fn run(model: &dyn Model) -> TimeResponse {
-    time_response(
-        model,
-        &TimeResponseParams {
-            t_end: 3.0,
-            output_from: 0.0,
-            output_step: 1e-3,
-            initial_state: InitialState::LinearSteadyState,
-            solver: Box::new(Dopri5Params {
-                rtol: 1e-10,
-                atol: 1e-14,
-                ..Default::default()
-            }),
-            peaks: Default::default(),
-            verdict: Default::default(),
-        },
-    )
-    .unwrap()
+    time_response(model, &settled(3.0, 0.0, 1e-3)).unwrap()
 }
 
 fn peak_abs(r: &TimeResponse, col: &str) -> f64 {
