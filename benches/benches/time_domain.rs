@@ -6,7 +6,6 @@
 //! closures.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use std::cell::RefCell;
 use std::hint::black_box;
 use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP, FIG14_T_END};
 use whirl_core::solver::{integrate, Problem};
@@ -27,20 +26,6 @@ fn bench_rhs(c: &mut Criterion) {
     });
 }
 
-/// `ode_solvers`' view of the same right-hand side (whirl's `Problem::rhs`).
-struct OdeSolversRhs<'a>(RefCell<Problem<'a>>);
-
-type State = ode_solvers::SVector<f64, 10>;
-
-impl ode_solvers::System<f64, State> for OdeSolversRhs<'_> {
-    fn system(&self, t: f64, y: &State, dy: &mut State) {
-        self.0
-            .borrow_mut()
-            .rhs(t, y.as_slice(), dy.as_mut_slice())
-            .unwrap();
-    }
-}
-
 fn bench_solvers(c: &mut Criterion) {
     let model = fig14_model();
     let x0 = [0.0; 10];
@@ -52,16 +37,7 @@ fn bench_solvers(c: &mut Criterion) {
     });
     g.bench_function("ode_solvers_dopri5", |b| {
         b.iter(|| {
-            let rhs = OdeSolversRhs(RefCell::new(Problem::new(model.as_ref()).unwrap()));
-            let mut s = ode_solvers::Dopri5::new(
-                rhs,
-                0.0,
-                FIG14_T_END,
-                FIG14_T_END,
-                State::zeros(),
-                1e-9,
-                1e-12,
-            );
+            let mut s = whirl_benches::fig14_ode_solvers(model.as_ref());
             s.integrate().unwrap()
         })
     });

@@ -3,21 +3,9 @@
 //!
 //!     cargo run --release -p whirl-benches --example fig14_counts
 
-use std::cell::RefCell;
 use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP, FIG14_T_END};
-use whirl_core::solver::{integrate, Problem, Solver};
+use whirl_core::solver::{integrate, Solver};
 use whirl_solvers::{NewmarkParams, Rk4Params};
-
-type State = ode_solvers::SVector<f64, 10>;
-struct Rhs<'a>(RefCell<Problem<'a>>);
-impl ode_solvers::System<f64, State> for Rhs<'_> {
-    fn system(&self, t: f64, y: &State, dy: &mut State) {
-        self.0
-            .borrow_mut()
-            .rhs(t, y.as_slice(), dy.as_mut_slice())
-            .unwrap();
-    }
-}
 
 fn main() {
     let model = fig14_model();
@@ -50,16 +38,7 @@ fn main() {
             st.rhs_evaluations, st.accepted_steps, st.rejected_steps, st.newton_iterations
         ));
     }
-    let rhs = Rhs(RefCell::new(Problem::new(model.as_ref()).unwrap()));
-    let mut s = ode_solvers::Dopri5::new(
-        rhs,
-        0.0,
-        FIG14_T_END,
-        FIG14_T_END,
-        State::zeros(),
-        1e-9,
-        1e-12,
-    );
+    let mut s = whirl_benches::fig14_ode_solvers(model.as_ref());
     let st = s.integrate().unwrap();
     out.push(format!(
         "\"ode_solvers_dopri5\": {{\"rhs_evaluations\": {}, \"accepted_steps\": {}, \"rejected_steps\": {}}}",

@@ -98,3 +98,37 @@ pub fn fold_time_march(model: &dyn Model, hz: f64) -> f64 {
     .expect("fold time-marching");
     peak.zmax
 }
+
+/// The state vector `ode_solvers` integrates for the rigid rotor: `[q, q']`, 10 entries.
+pub type OdeSolversState = ode_solvers::SVector<f64, 10>;
+
+/// `ode_solvers`' view of whirl's right-hand side (`Problem::rhs`), for the side-by-side runs.
+pub struct OdeSolversRhs<'a>(pub std::cell::RefCell<whirl_core::solver::Problem<'a>>);
+
+impl ode_solvers::System<f64, OdeSolversState> for OdeSolversRhs<'_> {
+    fn system(&self, t: f64, y: &OdeSolversState, dy: &mut OdeSolversState) {
+        self.0
+            .borrow_mut()
+            .rhs(t, y.as_slice(), dy.as_mut_slice())
+            .expect("finite right-hand side");
+    }
+}
+
+/// `ode_solvers`' Dopri5 on the Fig. 14 run: from rest to [`FIG14_T_END`], rtol 1e-9,
+/// atol 1e-12 (the tolerances of [`fig14_dopri5`]), output at the end only.
+pub fn fig14_ode_solvers(
+    model: &dyn Model,
+) -> ode_solvers::Dopri5<f64, OdeSolversState, OdeSolversRhs<'_>> {
+    let rhs = OdeSolversRhs(std::cell::RefCell::new(
+        whirl_core::solver::Problem::new(model).expect("problem"),
+    ));
+    ode_solvers::Dopri5::new(
+        rhs,
+        0.0,
+        FIG14_T_END,
+        FIG14_T_END,
+        OdeSolversState::zeros(),
+        1e-9,
+        1e-12,
+    )
+}
