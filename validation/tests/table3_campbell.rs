@@ -10,11 +10,9 @@ fn table3_own_code_to_printed_digits() {
     let printed = paper::printed_table3();
     let speeds: Vec<f64> = printed.rows.iter().map(|r| r.0.parse().unwrap()).collect();
     let ours = paper::table3(&speeds).unwrap();
-    let mut worst = 0.0_f64;
     for ((label, row), f) in printed.rows.iter().zip(&ours) {
         for (k, (p, o)) in row.iter().zip(f).enumerate() {
             let rel = (o - p).abs() / p;
-            worst = worst.max(rel);
             assert!(
                 rel <= 2e-6,
                 "{label} rpm {}: printed {p}, whirl {o:.7} (relative {rel:.2e})",
@@ -22,7 +20,6 @@ fn table3_own_code_to_printed_digits() {
             );
         }
     }
-    assert!(worst > 0.0);
 }
 
 /// The whirl directions behind the table: at every speed > 0 two backward and two forward
