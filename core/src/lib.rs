@@ -22,6 +22,7 @@ pub mod analysis;
 pub mod bearing;
 pub mod error;
 pub mod excitation;
+pub mod math;
 pub mod model;
 pub mod range;
 pub mod signal;

@@ -73,7 +73,8 @@ pub trait Model: Send + Sync + Debug {
     fn gyroscopic(&self, t: f64, out: MatMut<'_, f64>);
     /// Stiffness matrix K(t) into `out`, time-varying parts (base stiffness K_b) included.
     fn stiffness(&self, t: f64, out: MatMut<'_, f64>);
-    /// The forcing F(t) into `out` (length ndof).
+    /// The forcing F(t) into `out` (length ndof). A function of `t` alone: solvers cache it
+    /// per time ([`crate::solver::Problem::rhs`]).
     fn forcing(&self, t: f64, out: &mut [f64]);
 
     /// True when M, C, G and K do not depend on time.

@@ -110,6 +110,8 @@ struct Bearing {
     name: String,
     position: f64,
     law: Box<dyn BearingLaw>,
+    /// `law.is_nonlinear()`, asked once (the right-hand side skips linear laws).
+    nonlinear: bool,
 }
 
 impl Bearing {
@@ -122,7 +124,7 @@ impl Bearing {
 
     /// Adds `B^T f` to `out` (the generalized force of a bearing force f, by virtual work).
     #[inline]
-    fn add_transpose(&self, f: &[f64; 3], out: &mut [f64]) {
+    fn add_transpose(&self, f: &[f64; 3], out: &mut [f64; NDOF]) {
         let s = self.position;
         out[0] += f[0];
         out[1] += f[1];
@@ -269,6 +271,7 @@ impl RigidRotor {
                 name: b.name.clone(),
                 position: b.position,
                 law: b.law.clone(),
+                nonlinear: false,
             })
             .collect();
         if let Some(zeta) = config.damping_ratio {
@@ -288,6 +291,9 @@ impl RigidRotor {
                 })?;
             }
         }
+        for b in &mut bearings {
+            b.nonlinear = b.law.is_nonlinear();
+        }
         let mut rotor = RigidRotor {
             mass: config.mass,
             diametral_inertia: config.diametral_inertia,
@@ -296,7 +302,7 @@ impl RigidRotor {
             center_of_mass: config.center_of_mass,
             gravity: config.gravity.unwrap_or([0.0; 3]),
             speed: units::rpm_to_rad_s(config.speed_rpm),
-            nonlinear: bearings.iter().any(|b| b.law.is_nonlinear()),
+            nonlinear: bearings.iter().any(|b| b.nonlinear),
             bearings,
             excitations: excitations.to_vec(),
             time_varying_terms: true,
@@ -599,7 +605,7 @@ impl Model for RigidRotor {
     /// `F_u(t) + F_b,t(t) + F_b,r(t)` and gravity (spec 3).
     fn forcing(&self, t: f64, out: &mut [f64]) {
         let (m, om) = (self.mass, self.speed);
-        let (s, c) = (om * t).sin_cos();
+        let (s, c) = whirl_core::math::sin_cos(om * t);
         let [ea, eb] = self.eccentricity;
         // Unbalance, paper Eq. 32-33.
         out[0] = m * om * om * (ea * c - eb * s) + m * self.gravity[0];
@@ -648,9 +654,13 @@ impl Model for RigidRotor {
 
     /// `f_nl = sum_i B_i^T f_nl,i(B_i q, B_i q')` (spec 2).
     fn nonlinear_force(&self, _t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        out[..NDOF].fill(0.0);
+        // Fixed sizes up front: no bounds checks below.
+        let q: &[f64; NDOF] = q[..NDOF].try_into().expect("5 coordinates");
+        let qd: &[f64; NDOF] = qd[..NDOF].try_into().expect("5 velocities");
+        let out: &mut [f64; NDOF] = (&mut out[..NDOF]).try_into().expect("5 forces");
+        *out = [0.0; NDOF];
         for b in &self.bearings {
-            if !b.law.is_nonlinear() {
+            if !b.nonlinear {
                 continue;
             }
             let mut f = [0.0; 3];
@@ -671,7 +681,7 @@ impl Model for RigidRotor {
     ) {
         let (mut jq, mut jqd) = ([[0.0; NDOF]; NDOF], [[0.0; NDOF]; NDOF]);
         for b in &self.bearings {
-            if !b.law.is_nonlinear() {
+            if !b.nonlinear {
                 continue;
             }
             let (mut a, mut ad) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);

@@ -162,45 +162,19 @@ impl Solver for Dopri5Params {
         x0: &[f64],
         t_end: f64,
     ) -> Result<Box<dyn Stepper>> {
-        let n = problem.dim();
-        let z = || vec![0.0; n];
-        let mut s = Dopri5Stepper {
-            p: self.clone(),
-            t_end,
-            h_max: self.h_max.unwrap_or(t_end - t0).abs(),
-            t: t0,
-            t_old: t0,
-            h: 0.0,
-            h_old: 0.0,
-            y: x0.to_vec(),
-            y1: z(),
-            ysti: z(),
-            k1: z(),
-            k2: z(),
-            k3: z(),
-            k4: z(),
-            k5: z(),
-            k6: z(),
-            k7: z(),
-            cont: vec![0.0; 5 * n],
-            fac_old: 1e-4,
-            expo1: 0.2 - self.beta * 0.75,
-            reject: false,
-            last: false,
-            n_step: 0,
-            n_accept: 0,
-            n_reject: 0,
-            i_stiff: 0,
-            n_nonstiff: 0,
-            h_lambda: 0.0,
-            stiff_at: None,
-        };
-        problem.rhs(t0, x0, &mut s.k1)?;
-        s.h = match self.h0 {
-            Some(h) => h.min(s.h_max),
-            None => s.hinit(problem)?,
-        };
-        Ok(Box::new(s))
+        // Fixed-size storage for the small states of rotor models (unrolled loops); a Vec
+        // beyond.
+        match problem.dim() {
+            2 => Dopri5Stepper::<[f64; 2]>::start(self, problem, t0, x0, t_end),
+            4 => Dopri5Stepper::<[f64; 4]>::start(self, problem, t0, x0, t_end),
+            6 => Dopri5Stepper::<[f64; 6]>::start(self, problem, t0, x0, t_end),
+            8 => Dopri5Stepper::<[f64; 8]>::start(self, problem, t0, x0, t_end),
+            10 => Dopri5Stepper::<[f64; 10]>::start(self, problem, t0, x0, t_end),
+            12 => Dopri5Stepper::<[f64; 12]>::start(self, problem, t0, x0, t_end),
+            14 => Dopri5Stepper::<[f64; 14]>::start(self, problem, t0, x0, t_end),
+            16 => Dopri5Stepper::<[f64; 16]>::start(self, problem, t0, x0, t_end),
+            _ => Dopri5Stepper::<Vec<f64>>::start(self, problem, t0, x0, t_end),
+        }
     }
     fn describe(&self) -> String {
         format!(
@@ -213,7 +187,23 @@ impl Solver for Dopri5Params {
     }
 }
 
-struct Dopri5Stepper {
+/// A state-sized buffer: `[f64; N]` (sizes known at compile time) or `Vec<f64>`.
+trait StateBuf: AsRef<[f64]> + AsMut<[f64]> + 'static {
+    fn zeros(n: usize) -> Self;
+}
+impl StateBuf for Vec<f64> {
+    fn zeros(n: usize) -> Self {
+        vec![0.0; n]
+    }
+}
+impl<const N: usize> StateBuf for [f64; N] {
+    fn zeros(n: usize) -> Self {
+        debug_assert_eq!(n, N);
+        [0.0; N]
+    }
+}
+
+struct Dopri5Stepper<V: StateBuf> {
     p: Dopri5Params,
     t_end: f64,
     h_max: f64,
@@ -221,19 +211,21 @@ struct Dopri5Stepper {
     t_old: f64,
     h: f64,
     h_old: f64,
-    y: Vec<f64>,
-    y1: Vec<f64>,
-    ysti: Vec<f64>,
-    k1: Vec<f64>,
-    k2: Vec<f64>,
-    k3: Vec<f64>,
-    k4: Vec<f64>,
-    k5: Vec<f64>,
-    k6: Vec<f64>,
-    k7: Vec<f64>,
-    /// Dense output coefficients of the last accepted step, 5 blocks of length N.
-    cont: Vec<f64>,
+    y: V,
+    y1: V,
+    ysti: V,
+    k1: V,
+    k2: V,
+    k3: V,
+    k4: V,
+    k5: V,
+    k6: V,
+    k7: V,
+    /// Dense output coefficients of the last accepted step, 5 blocks.
+    cont: [V; 5],
     fac_old: f64,
+    /// `fac_old^beta`, computed once per accepted step.
+    fac_old_pow_beta: f64,
     expo1: f64,
     reject: bool,
     last: bool,
@@ -246,7 +238,58 @@ struct Dopri5Stepper {
     stiff_at: Option<f64>,
 }
 
-impl Dopri5Stepper {
+impl<V: StateBuf> Dopri5Stepper<V> {
+    fn start(
+        p: &Dopri5Params,
+        problem: &mut Problem<'_>,
+        t0: f64,
+        x0: &[f64],
+        t_end: f64,
+    ) -> Result<Box<dyn Stepper>> {
+        let n = problem.dim();
+        let z = || V::zeros(n);
+        let mut y = z();
+        y.as_mut().copy_from_slice(x0);
+        let mut s = Dopri5Stepper {
+            p: p.clone(),
+            t_end,
+            h_max: p.h_max.unwrap_or(t_end - t0).abs(),
+            t: t0,
+            t_old: t0,
+            h: 0.0,
+            h_old: 0.0,
+            y,
+            y1: z(),
+            ysti: z(),
+            k1: z(),
+            k2: z(),
+            k3: z(),
+            k4: z(),
+            k5: z(),
+            k6: z(),
+            k7: z(),
+            cont: [z(), z(), z(), z(), z()],
+            fac_old: 1e-4,
+            fac_old_pow_beta: 1e-4f64.powf(p.beta),
+            expo1: 0.2 - p.beta * 0.75,
+            reject: false,
+            last: false,
+            n_step: 0,
+            n_accept: 0,
+            n_reject: 0,
+            i_stiff: 0,
+            n_nonstiff: 0,
+            h_lambda: 0.0,
+            stiff_at: None,
+        };
+        problem.rhs(t0, x0, s.k1.as_mut())?;
+        s.h = match p.h0 {
+            Some(h) => h.min(s.h_max),
+            None => s.hinit(problem)?,
+        };
+        Ok(Box::new(s))
+    }
+
     #[inline]
     fn sk(&self, yi: f64) -> f64 {
         self.p.atol + self.p.rtol * yi.abs()
@@ -255,12 +298,13 @@ impl Dopri5Stepper {
     /// Hairer's initial step: an explicit Euler step of size `0.01 |y| / |f|` estimates the
     /// second derivative; then `h^5 max(|f|, |y''|) = 0.01`, at most 100 times the first guess.
     fn hinit(&mut self, problem: &mut Problem<'_>) -> Result<f64> {
-        let n = self.y.len();
+        let (y, k1) = (self.y.as_ref(), self.k1.as_ref());
+        let n = y.len();
         let (mut dnf, mut dny) = (0.0, 0.0);
         for i in 0..n {
-            let sk = self.sk(self.y[i]);
-            dnf += (self.k1[i] / sk).powi(2);
-            dny += (self.y[i] / sk).powi(2);
+            let sk = self.sk(y[i]);
+            dnf += (k1[i] / sk).powi(2);
+            dny += (y[i] / sk).powi(2);
         }
         let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
             1e-6
@@ -268,13 +312,15 @@ impl Dopri5Stepper {
             (dny / dnf).sqrt() * 0.01
         };
         h = h.min(self.h_max);
+        let y1 = self.y1.as_mut();
         for i in 0..n {
-            self.y1[i] = self.y[i] + h * self.k1[i];
+            y1[i] = y[i] + h * k1[i];
         }
-        problem.rhs(self.t + h, &self.y1, &mut self.k2)?;
+        problem.rhs(self.t + h, self.y1.as_ref(), self.k2.as_mut())?;
+        let (y, k1, k2) = (self.y.as_ref(), self.k1.as_ref(), self.k2.as_ref());
         let mut der2 = 0.0;
         for i in 0..n {
-            der2 += ((self.k2[i] - self.k1[i]) / self.sk(self.y[i])).powi(2);
+            der2 += ((k2[i] - k1[i]) / self.sk(y[i])).powi(2);
         }
         let der2 = der2.sqrt() / h;
         let der12 = der2.abs().max(dnf.sqrt());
@@ -291,7 +337,7 @@ impl Dopri5Stepper {
     }
 }
 
-impl Stepper for Dopri5Stepper {
+impl<V: StateBuf> Stepper for Dopri5Stepper<V> {
     fn step(&mut self, pb: &mut Problem<'_>) -> Result<Step> {
         if self.n_step >= self.p.max_steps {
             return Err(self.fail(format!(
@@ -307,57 +353,88 @@ impl Stepper for Dopri5Stepper {
             self.last = true;
         }
         self.n_step += 1;
-        let (t, h, n) = (self.t, self.h, self.y.len());
-        let y = &self.y;
-        for i in 0..n {
-            self.y1[i] = y[i] + h * A21 * self.k1[i];
-        }
-        pb.rhs(t + C2 * h, &self.y1, &mut self.k2)?;
-        for i in 0..n {
-            self.y1[i] = y[i] + h * (A31 * self.k1[i] + A32 * self.k2[i]);
-        }
-        pb.rhs(t + C3 * h, &self.y1, &mut self.k3)?;
-        for i in 0..n {
-            self.y1[i] = y[i] + h * (A41 * self.k1[i] + A42 * self.k2[i] + A43 * self.k3[i]);
-        }
-        pb.rhs(t + C4 * h, &self.y1, &mut self.k4)?;
-        for i in 0..n {
-            self.y1[i] = y[i]
-                + h * (A51 * self.k1[i] + A52 * self.k2[i] + A53 * self.k3[i] + A54 * self.k4[i]);
-        }
-        pb.rhs(t + C5 * h, &self.y1, &mut self.k5)?;
-        for i in 0..n {
-            self.ysti[i] = y[i]
-                + h * (A61 * self.k1[i]
-                    + A62 * self.k2[i]
-                    + A63 * self.k3[i]
-                    + A64 * self.k4[i]
-                    + A65 * self.k5[i]);
-        }
+        let (t, h, n) = (self.t, self.h, self.y.as_ref().len());
+        stage(
+            self.y1.as_mut(),
+            self.y.as_ref(),
+            h,
+            [A21],
+            [self.k1.as_ref()],
+        );
+        pb.rhs(t + C2 * h, self.y1.as_ref(), self.k2.as_mut())?;
+        stage(
+            self.y1.as_mut(),
+            self.y.as_ref(),
+            h,
+            [A31, A32],
+            [self.k1.as_ref(), self.k2.as_ref()],
+        );
+        pb.rhs(t + C3 * h, self.y1.as_ref(), self.k3.as_mut())?;
+        stage(
+            self.y1.as_mut(),
+            self.y.as_ref(),
+            h,
+            [A41, A42, A43],
+            [self.k1.as_ref(), self.k2.as_ref(), self.k3.as_ref()],
+        );
+        pb.rhs(t + C4 * h, self.y1.as_ref(), self.k4.as_mut())?;
+        stage(
+            self.y1.as_mut(),
+            self.y.as_ref(),
+            h,
+            [A51, A52, A53, A54],
+            [
+                self.k1.as_ref(),
+                self.k2.as_ref(),
+                self.k3.as_ref(),
+                self.k4.as_ref(),
+            ],
+        );
+        pb.rhs(t + C5 * h, self.y1.as_ref(), self.k5.as_mut())?;
+        stage(
+            self.ysti.as_mut(),
+            self.y.as_ref(),
+            h,
+            [A61, A62, A63, A64, A65],
+            [
+                self.k1.as_ref(),
+                self.k2.as_ref(),
+                self.k3.as_ref(),
+                self.k4.as_ref(),
+                self.k5.as_ref(),
+            ],
+        );
         let tph = t + h;
-        pb.rhs(tph, &self.ysti, &mut self.k6)?;
-        for i in 0..n {
-            self.y1[i] = y[i]
-                + h * (A71 * self.k1[i]
-                    + A73 * self.k3[i]
-                    + A74 * self.k4[i]
-                    + A75 * self.k5[i]
-                    + A76 * self.k6[i]);
-        }
-        pb.rhs(tph, &self.y1, &mut self.k7)?;
+        pb.rhs(tph, self.ysti.as_ref(), self.k6.as_mut())?;
+        stage(
+            self.y1.as_mut(),
+            self.y.as_ref(),
+            h,
+            [A71, A73, A74, A75, A76],
+            [
+                self.k1.as_ref(),
+                self.k3.as_ref(),
+                self.k4.as_ref(),
+                self.k5.as_ref(),
+                self.k6.as_ref(),
+            ],
+        );
+        pb.rhs(tph, self.y1.as_ref(), self.k7.as_mut())?;
         // Error estimate (the 5th-4th order difference) and the norm of dopri5.f.
-        let mut err = 0.0;
-        for i in 0..n {
-            let e = h
-                * (E1 * self.k1[i]
-                    + E3 * self.k3[i]
-                    + E4 * self.k4[i]
-                    + E5 * self.k5[i]
-                    + E6 * self.k6[i]
-                    + E7 * self.k7[i]);
-            let sk = self.p.atol + self.p.rtol * y[i].abs().max(self.y1[i].abs());
-            err += (e / sk) * (e / sk);
-        }
+        let err = error_sum(
+            self.y.as_ref(),
+            self.y1.as_ref(),
+            h,
+            (self.p.atol, self.p.rtol),
+            [
+                self.k1.as_ref(),
+                self.k3.as_ref(),
+                self.k4.as_ref(),
+                self.k5.as_ref(),
+                self.k6.as_ref(),
+                self.k7.as_ref(),
+            ],
+        );
         let err = (err / n as f64).sqrt();
         if !err.is_finite() {
             return Err(self.fail(format!(
@@ -365,19 +442,22 @@ impl Stepper for Dopri5Stepper {
             )));
         }
         let fac11 = err.powf(self.expo1);
-        let fac = fac11 / self.fac_old.powf(self.p.beta);
+        let fac = fac11 / self.fac_old_pow_beta;
         let fac = (1.0 / self.p.fac_max).max((1.0 / self.p.fac_min).min(fac / self.p.safety));
         let mut h_new = h / fac;
         if err <= 1.0 {
             self.fac_old = err.max(1e-4);
+            self.fac_old_pow_beta = self.fac_old.powf(self.p.beta);
             self.n_accept += 1;
             if self.p.stiffness_check > 0
                 && (self.n_accept % self.p.stiffness_check == 0 || self.i_stiff > 0)
             {
                 let (mut num, mut den) = (0.0, 0.0);
+                let (k6, k7) = (self.k6.as_ref(), self.k7.as_ref());
+                let (y1, ysti) = (self.y1.as_ref(), self.ysti.as_ref());
                 for i in 0..n {
-                    num += (self.k7[i] - self.k6[i]).powi(2);
-                    den += (self.y1[i] - self.ysti[i]).powi(2);
+                    num += (k7[i] - k6[i]).powi(2);
+                    den += (y1[i] - ysti[i]).powi(2);
                 }
                 if den > 0.0 {
                     self.h_lambda = h * (num / den).sqrt();
@@ -396,21 +476,20 @@ impl Stepper for Dopri5Stepper {
                 }
             }
             // Dense output coefficients (contd5).
-            for i in 0..n {
-                let ydiff = self.y1[i] - y[i];
-                let bspl = h * self.k1[i] - ydiff;
-                self.cont[i] = y[i];
-                self.cont[n + i] = ydiff;
-                self.cont[2 * n + i] = bspl;
-                self.cont[3 * n + i] = -h * self.k7[i] + ydiff - bspl;
-                self.cont[4 * n + i] = h
-                    * (D1 * self.k1[i]
-                        + D3 * self.k3[i]
-                        + D4 * self.k4[i]
-                        + D5 * self.k5[i]
-                        + D6 * self.k6[i]
-                        + D7 * self.k7[i]);
-            }
+            dense_coefficients(
+                &mut self.cont,
+                self.y.as_ref(),
+                self.y1.as_ref(),
+                h,
+                [
+                    self.k1.as_ref(),
+                    self.k3.as_ref(),
+                    self.k4.as_ref(),
+                    self.k5.as_ref(),
+                    self.k6.as_ref(),
+                    self.k7.as_ref(),
+                ],
+            );
             std::mem::swap(&mut self.k1, &mut self.k7);
             std::mem::swap(&mut self.y, &mut self.y1);
             self.t_old = t;
@@ -443,19 +522,24 @@ impl Stepper for Dopri5Stepper {
         self.t
     }
     fn state(&self) -> &[f64] {
-        &self.y
+        self.y.as_ref()
     }
     fn previous_time(&self) -> f64 {
         self.t_old
     }
     fn dense_output(&self, t: f64, out: &mut [f64]) {
-        let n = out.len();
         let s = (t - self.t_old) / self.h_old;
         let s1 = 1.0 - s;
-        let c = &self.cont;
-        for i in 0..n {
-            out[i] = c[i]
-                + s * (c[n + i] + s1 * (c[2 * n + i] + s * (c[3 * n + i] + s1 * c[4 * n + i])));
+        let [c0, c1, c2, c3, c4] = &self.cont;
+        let (c0, c1, c2, c3, c4) = (
+            c0.as_ref(),
+            c1.as_ref(),
+            c2.as_ref(),
+            c3.as_ref(),
+            c4.as_ref(),
+        );
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = c0[i] + s * (c1[i] + s1 * (c2[i] + s * (c3[i] + s1 * c4[i])));
         }
     }
     fn add_stats(&self, stats: &mut SolverStats) {
@@ -466,5 +550,70 @@ impl Stepper for Dopri5Stepper {
                 "dopri5: the problem seems to become stiff at t = {t:.6e} s (h lambda > 3.25 in 15 consecutive tests); an implicit solver (newmark) may be cheaper"
             ));
         }
+    }
+}
+
+/// `out = y + h (a_1 k_1 + ... + a_S k_S)`, summed in the order of `dopri5.f`. Inlined into
+/// the step, where fixed-size storage makes every length a constant: unrolled, no bounds
+/// checks, the sums in registers.
+#[inline(always)]
+fn stage<const S: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; S], k: [&[f64]; S]) {
+    let n = out.len();
+    let y = &y[..n];
+    for i in 0..n {
+        let mut s = a[0] * k[0][i];
+        for j in 1..S {
+            s += a[j] * k[j][i];
+        }
+        out[i] = y[i] + h * s;
+    }
+}
+
+/// `sum_i (e_i / sk_i)^2` with `e = h (E1 k1 + E3 k3 + ... + E7 k7)` and
+/// `sk_i = atol + rtol max(|y_i|, |y1_i|)` (dopri5.f's error norm before the mean and root).
+#[inline(always)]
+fn error_sum(y: &[f64], y1: &[f64], h: f64, (atol, rtol): (f64, f64), k: [&[f64]; 6]) -> f64 {
+    let n = y.len();
+    let y1 = &y1[..n];
+    let [k1, k3, k4, k5, k6, k7] = k;
+    let (k1, k3, k4, k5, k6, k7) = (&k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n], &k7[..n]);
+    let mut err = 0.0;
+    for i in 0..n {
+        let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        let sk = atol + rtol * y[i].abs().max(y1[i].abs());
+        err += (e / sk) * (e / sk);
+    }
+    err
+}
+
+/// The 5 blocks of dense-output coefficients of an accepted step (`contd5` of dopri5.f).
+#[inline(always)]
+fn dense_coefficients<V: StateBuf>(
+    cont: &mut [V; 5],
+    y: &[f64],
+    y1: &[f64],
+    h: f64,
+    k: [&[f64]; 6],
+) {
+    let n = y.len();
+    let y1 = &y1[..n];
+    let [k1, k3, k4, k5, k6, k7] = k;
+    let (k1, k3, k4, k5, k6, k7) = (&k1[..n], &k3[..n], &k4[..n], &k5[..n], &k6[..n], &k7[..n]);
+    let [c0, c1, c2, c3, c4] = cont;
+    let (c0, c1, c2, c3, c4) = (
+        &mut c0.as_mut()[..n],
+        &mut c1.as_mut()[..n],
+        &mut c2.as_mut()[..n],
+        &mut c3.as_mut()[..n],
+        &mut c4.as_mut()[..n],
+    );
+    for i in 0..n {
+        let ydiff = y1[i] - y[i];
+        let bspl = h * k1[i] - ydiff;
+        c0[i] = y[i];
+        c1[i] = ydiff;
+        c2[i] = bspl;
+        c3[i] = -h * k7[i] + ydiff - bspl;
+        c4[i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
     }
 }

@@ -20,6 +20,41 @@ use super::lu::{lu_factor_in_place, lu_solve_in_place};
 use crate::{Error, Model, Result};
 use faer::Mat;
 
+/// Models up to this many DOFs get a right-hand side unrolled at compile time.
+pub const FIXED_SIZE_MAX: usize = 8;
+
+/// `dq = q'`, `dqd = M^-1 f - (M^-1 D) q' - (M^-1 K) q` for N DOFs, from the fused matrix
+/// `A = [M^-1, -M^-1 D, -M^-1 K]` stored by columns (3N columns of N) and sizes known at compile
+/// time: no bounds checks, unrolled, vectorized over the rows.
+#[inline(always)]
+fn first_order<const N: usize>(
+    a_cols: &[f64],
+    f: &[f64],
+    q: &[f64],
+    qd: &[f64],
+    dq: &mut [f64],
+    dqd: &mut [f64],
+) {
+    let (cols, _) = a_cols.as_chunks::<N>();
+    let f: &[f64; N] = f.try_into().expect("n forces");
+    let q: &[f64; N] = q.try_into().expect("n coordinates");
+    let qd: &[f64; N] = qd.try_into().expect("n velocities");
+    let dq: &mut [f64; N] = dq.try_into().expect("n rates");
+    let dqd: &mut [f64; N] = dqd.try_into().expect("n accelerations");
+    let (cf, rest) = cols.split_at(N);
+    let (cd, ck) = rest.split_at(N);
+    let (cf, cd, ck) = (&cf[..N], &cd[..N], &ck[..N]);
+    *dq = *qd;
+    let mut acc = [0.0; N];
+    for j in 0..N {
+        let (vf, vd, vk) = (f[j], qd[j], q[j]);
+        for i in 0..N {
+            acc[i] += cf[j][i] * vf + cd[j][i] * vd + ck[j][i] * vk;
+        }
+    }
+    *dqd = acc;
+}
+
 /// M, D = C + G, K and the nonlinear-force Jacobians, row-major (from [`Problem::jacobian`]).
 pub struct NewtonMatrices<'p> {
     pub m: &'p [f64],
@@ -47,7 +82,13 @@ pub struct Problem<'a> {
     minv: Vec<f64>,
     minv_d: Vec<f64>,
     minv_k: Vec<f64>,
+    /// `[M^-1, -M^-1 D, -M^-1 K]` by columns (3n columns of n), for [`first_order`].
+    a_cols: Vec<f64>,
     matrices_t: f64,
+    /// F(t) at `forcing_t` (see [`Problem::rhs`]).
+    f_cached: Vec<f64>,
+    forcing_t: f64,
+    /// F - f_nl of the current evaluation.
     f: Vec<f64>,
     fnl: Vec<f64>,
     r: Vec<f64>,
@@ -77,7 +118,10 @@ impl<'a> Problem<'a> {
             minv: vec![0.0; nn],
             minv_d: vec![0.0; nn],
             minv_k: vec![0.0; nn],
+            a_cols: vec![0.0; 3 * nn],
             matrices_t: f64::NAN,
+            f_cached: vec![0.0; n],
+            forcing_t: f64::NAN,
             f: vec![0.0; n],
             fnl: vec![0.0; n],
             r: vec![0.0; n],
@@ -107,6 +151,13 @@ impl<'a> Problem<'a> {
                     }
                     p.minv_d[i * n + j] = sd;
                     p.minv_k[i * n + j] = sk;
+                }
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    p.a_cols[j * n + i] = p.minv[i * n + j];
+                    p.a_cols[(n + j) * n + i] = -p.minv_d[i * n + j];
+                    p.a_cols[(2 * n + j) * n + i] = -p.minv_k[i * n + j];
                 }
             }
         }
@@ -241,31 +292,60 @@ impl<'a> Problem<'a> {
     }
 
     /// `dx = f(t, x)` (see the module doc); allocates nothing; counted.
+    ///
+    /// F(t) is cached for the last time asked: an explicit Runge-Kutta step evaluates the
+    /// right-hand side twice at the same time (dopri5's stages 6 and 7 both sit at `t + h`), and
+    /// the forcing depends on `t` alone ([`Model::forcing`]). The time-invariant case is one
+    /// fused product `q'' = M^-1 (F - f_nl) - (M^-1 D) q' - (M^-1 K) q`, unrolled for
+    /// n <= [`FIXED_SIZE_MAX`] DOFs.
     pub fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<()> {
         let n = self.n;
         self.rhs_evaluations += 1;
         let (q, qd) = x.split_at(n);
         let (dq, dqd) = dx.split_at_mut(n);
-        dq.copy_from_slice(qd);
-        self.model.forcing(t, &mut self.f);
-        if !self.linear {
+        if t != self.forcing_t {
+            self.model.forcing(t, &mut self.f_cached);
+            self.forcing_t = t;
+        }
+        if self.linear {
+            self.f.copy_from_slice(&self.f_cached);
+        } else {
             self.model.nonlinear_force(t, q, qd, &mut self.fnl);
-            for i in 0..n {
-                self.f[i] -= self.fnl[i];
+            for ((f, fc), fnl) in self.f.iter_mut().zip(&self.f_cached).zip(&self.fnl) {
+                *f = fc - fnl;
             }
         }
         if self.time_invariant {
-            for i in 0..n {
-                let row = i * n;
-                let mut s = 0.0;
-                for j in 0..n {
-                    s += self.minv[row + j] * self.f[j]
-                        - self.minv_d[row + j] * qd[j]
-                        - self.minv_k[row + j] * q[j];
+            let (a, f) = (&self.a_cols, &self.f);
+            match n {
+                1 => first_order::<1>(a, f, q, qd, dq, dqd),
+                2 => first_order::<2>(a, f, q, qd, dq, dqd),
+                3 => first_order::<3>(a, f, q, qd, dq, dqd),
+                4 => first_order::<4>(a, f, q, qd, dq, dqd),
+                5 => first_order::<5>(a, f, q, qd, dq, dqd),
+                6 => first_order::<6>(a, f, q, qd, dq, dqd),
+                7 => first_order::<7>(a, f, q, qd, dq, dqd),
+                8 => first_order::<8>(a, f, q, qd, dq, dqd),
+                _ => {
+                    let (minv, minv_d, minv_k) = (&self.minv, &self.minv_d, &self.minv_k);
+                    dq.copy_from_slice(qd);
+                    for (i, out) in dqd.iter_mut().enumerate() {
+                        let row = i * n;
+                        let (a, b, c) = (
+                            &minv[row..row + n],
+                            &minv_d[row..row + n],
+                            &minv_k[row..row + n],
+                        );
+                        let mut s = 0.0;
+                        for j in 0..n {
+                            s += a[j] * f[j] - b[j] * qd[j] - c[j] * q[j];
+                        }
+                        *out = s;
+                    }
                 }
-                dqd[i] = s;
             }
         } else {
+            dq.copy_from_slice(qd);
             self.update_matrices(t)?;
             for i in 0..n {
                 let row = i * n;

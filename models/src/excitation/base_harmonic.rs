@@ -88,7 +88,7 @@ impl Excitation for BaseHarmonic {
 
     fn base_motion(&self, t: f64, speed: f64, out: &mut BaseMotion) {
         let w = self.omega(speed);
-        let (s, c) = (w * t + self.phase).sin_cos();
+        let (s, c) = whirl_core::math::sin_cos(w * t + self.phase);
         let (u, v, a) = (
             self.amplitude * s,
             self.amplitude * w * c,
