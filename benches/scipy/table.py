@@ -48,10 +48,11 @@ rows = [
 for name, v in peers.items():
     if "rhs_evaluations" in v:
         rows.append((f"Fig. 14, {name}", v["wall_time_s"], v["rhs_evaluations"]))
-print(f"{'case':62} {'wall':>10} {'evals':>8} {'ratio to ours':>14}")
+print(f"{'case':62} {'wall':>10} {'evals':>8} {'per eval':>10} {'ratio to ours':>14}")
 for name, t, ev in rows:
     ratio = f"{t / ours:.3g}x" if (t and ours) else "-"
-    print(f"{name:62} {fmt_t(t):>10} {ev if ev is not None else '-':>8} {ratio:>14}")
+    per = fmt_t(t / ev) if (t and ev) else "-"
+    print(f"{name:62} {fmt_t(t):>10} {ev if ev is not None else '-':>8} {per:>10} {ratio:>14}")
 
 rhs = crit("fig14_rhs")
 print()

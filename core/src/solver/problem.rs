@@ -23,13 +23,14 @@ use faer::Mat;
 /// Models up to this many DOFs get a right-hand side unrolled at compile time.
 pub const FIXED_SIZE_MAX: usize = 8;
 
-/// `dq = q'`, `dqd = M^-1 f - (M^-1 D) q' - (M^-1 K) q` for N DOFs, from the fused matrix
+/// `dq = q'`, `dqd = M^-1 (f - f_nl) - (M^-1 D) q' - (M^-1 K) q` for N DOFs, from the fused matrix
 /// `A = [M^-1, -M^-1 D, -M^-1 K]` stored by columns (3N columns of N) and sizes known at compile
 /// time: no bounds checks, unrolled, vectorized over the rows.
 #[inline(always)]
 fn first_order<const N: usize>(
     a_cols: &[f64],
     f: &[f64],
+    fnl: &[f64],
     q: &[f64],
     qd: &[f64],
     dq: &mut [f64],
@@ -37,6 +38,7 @@ fn first_order<const N: usize>(
 ) {
     let (cols, _) = a_cols.as_chunks::<N>();
     let f: &[f64; N] = f.try_into().expect("n forces");
+    let fnl: &[f64; N] = fnl.try_into().expect("n nonlinear forces");
     let q: &[f64; N] = q.try_into().expect("n coordinates");
     let qd: &[f64; N] = qd.try_into().expect("n velocities");
     let dq: &mut [f64; N] = dq.try_into().expect("n rates");
@@ -47,7 +49,7 @@ fn first_order<const N: usize>(
     *dq = *qd;
     let mut acc = [0.0; N];
     for j in 0..N {
-        let (vf, vd, vk) = (f[j], qd[j], q[j]);
+        let (vf, vd, vk) = (f[j] - fnl[j], qd[j], q[j]);
         for i in 0..N {
             acc[i] += cf[j][i] * vf + cd[j][i] * vd + ck[j][i] * vk;
         }
@@ -307,27 +309,27 @@ impl<'a> Problem<'a> {
             self.model.forcing(t, &mut self.f_cached);
             self.forcing_t = t;
         }
-        if self.linear {
-            self.f.copy_from_slice(&self.f_cached);
-        } else {
+        // f_nl stays zero for linear models (set in `new`, never written).
+        if !self.linear {
             self.model.nonlinear_force(t, q, qd, &mut self.fnl);
-            for ((f, fc), fnl) in self.f.iter_mut().zip(&self.f_cached).zip(&self.fnl) {
-                *f = fc - fnl;
-            }
         }
         if self.time_invariant {
-            let (a, f) = (&self.a_cols, &self.f);
+            let (a, f, fnl) = (&self.a_cols, &self.f_cached, &self.fnl);
             match n {
-                1 => first_order::<1>(a, f, q, qd, dq, dqd),
-                2 => first_order::<2>(a, f, q, qd, dq, dqd),
-                3 => first_order::<3>(a, f, q, qd, dq, dqd),
-                4 => first_order::<4>(a, f, q, qd, dq, dqd),
-                5 => first_order::<5>(a, f, q, qd, dq, dqd),
-                6 => first_order::<6>(a, f, q, qd, dq, dqd),
-                7 => first_order::<7>(a, f, q, qd, dq, dqd),
-                8 => first_order::<8>(a, f, q, qd, dq, dqd),
+                1 => first_order::<1>(a, f, fnl, q, qd, dq, dqd),
+                2 => first_order::<2>(a, f, fnl, q, qd, dq, dqd),
+                3 => first_order::<3>(a, f, fnl, q, qd, dq, dqd),
+                4 => first_order::<4>(a, f, fnl, q, qd, dq, dqd),
+                5 => first_order::<5>(a, f, fnl, q, qd, dq, dqd),
+                6 => first_order::<6>(a, f, fnl, q, qd, dq, dqd),
+                7 => first_order::<7>(a, f, fnl, q, qd, dq, dqd),
+                8 => first_order::<8>(a, f, fnl, q, qd, dq, dqd),
                 _ => {
                     let (minv, minv_d, minv_k) = (&self.minv, &self.minv_d, &self.minv_k);
+                    for ((fj, fc), fnl) in self.f.iter_mut().zip(f).zip(fnl) {
+                        *fj = fc - fnl;
+                    }
+                    let f = &self.f;
                     dq.copy_from_slice(qd);
                     for (i, out) in dqd.iter_mut().enumerate() {
                         let row = i * n;
@@ -345,6 +347,9 @@ impl<'a> Problem<'a> {
                 }
             }
         } else {
+            for ((fj, fc), fnl) in self.f.iter_mut().zip(&self.f_cached).zip(&self.fnl) {
+                *fj = fc - fnl;
+            }
             dq.copy_from_slice(qd);
             self.update_matrices(t)?;
             for i in 0..n {
