@@ -60,6 +60,10 @@ pub struct Basis {
     pub samples: usize,
     cos: Vec<f64>,
     sin: Vec<f64>,
+    /// `phi_t[b * N + j]`: basis function of block b at sample j.
+    phi_t: Vec<f64>,
+    /// `dphi_t[b * N + j]`: its time derivative divided by w.
+    dphi_t: Vec<f64>,
 }
 
 impl Basis {
@@ -68,12 +72,22 @@ impl Basis {
         let (sin, cos) = (0..samples)
             .map(|r| (2.0 * std::f64::consts::PI * r as f64 / n).sin_cos())
             .unzip();
-        Basis {
+        let mut b = Basis {
             harmonics,
             samples,
             cos,
             sin,
-        }
+            phi_t: Vec::new(),
+            dphi_t: Vec::new(),
+        };
+        let nb = b.blocks();
+        b.phi_t = (0..nb * samples)
+            .map(|i| b.phi(i / samples, i % samples))
+            .collect();
+        b.dphi_t = (0..nb * samples)
+            .map(|i| b.dphi(i / samples, i % samples))
+            .collect();
+        b
     }
     /// Number of blocks, 2H + 1.
     pub fn blocks(&self) -> usize {
@@ -115,13 +129,22 @@ impl Basis {
     /// `q(t_j)` and `q'(t_j)` of the coefficients `x` (n per block) into `q`, `qd` (n per
     /// sample): the inverse DFT.
     pub fn synthesize(&self, n: usize, omega: f64, x: &[f64], q: &mut [f64], qd: &mut [f64]) {
+        let ns = self.samples;
         q.fill(0.0);
         qd.fill(0.0);
-        for j in 0..self.samples {
-            let (qj, qdj) = (&mut q[j * n..(j + 1) * n], &mut qd[j * n..(j + 1) * n]);
-            for b in 0..self.blocks() {
-                let (p, dp) = (self.phi(b, j), omega * self.dphi(b, j));
-                let xb = &x[b * n..(b + 1) * n];
+        for b in 0..self.blocks() {
+            let xb = &x[b * n..(b + 1) * n];
+            // Blocks that are exactly zero (e.g. DOFs the excitation does not reach) add nothing.
+            if xb.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            let (pb, dpb) = (
+                &self.phi_t[b * ns..(b + 1) * ns],
+                &self.dphi_t[b * ns..(b + 1) * ns],
+            );
+            for j in 0..ns {
+                let (p, dp) = (pb[j], omega * dpb[j]);
+                let (qj, qdj) = (&mut q[j * n..(j + 1) * n], &mut qd[j * n..(j + 1) * n]);
                 for i in 0..n {
                     qj[i] += p * xb[i];
                     qdj[i] += dp * xb[i];
@@ -132,14 +155,53 @@ impl Basis {
 
     /// Adds the projection (DFT) of the samples `f` (n per sample) times `scale` to `r`.
     pub fn project_add(&self, n: usize, f: &[f64], scale: f64, r: &mut [f64]) {
+        let ns = self.samples;
         for b in 0..self.blocks() {
             let w = scale * self.weight(b);
             let rb = &mut r[b * n..(b + 1) * n];
-            for j in 0..self.samples {
-                let p = w * self.phi(b, j);
+            let pb = &self.phi_t[b * ns..(b + 1) * ns];
+            for j in 0..ns {
+                let p = w * pb[j];
+                let fj = &f[j * n..(j + 1) * n];
                 for i in 0..n {
-                    rb[i] += p * f[j * n + i];
+                    rb[i] += p * fj[i];
                 }
+            }
+        }
+    }
+
+    /// The DFT sums of sampled matrices (see [`Basis::accumulate`]) from all N samples at once:
+    /// `g[j * n * n + e]` is entry e (column-major) of sample j. Only the entries listed in
+    /// `entries` are summed (the others must be zero in every sample; `gc`, `gs` are zeroed
+    /// first); an entry equal in every sample gets its exact sums (N v at m = 0, zero above)
+    /// instead of sums that cancel to round-off.
+    pub fn dft_sums(
+        &self,
+        nn: usize,
+        g: &[f64],
+        entries: &[usize],
+        gc: &mut [f64],
+        gs: &mut [f64],
+    ) {
+        let ns = self.samples;
+        gc.fill(0.0);
+        gs.fill(0.0);
+        for &e in entries {
+            let v0 = g[e];
+            if (1..ns).all(|j| g[j * nn + e] == v0) {
+                gc[e] = ns as f64 * v0;
+                continue;
+            }
+            for m in 0..=2 * self.harmonics {
+                let (mut c, mut s) = (0.0, 0.0);
+                for j in 0..ns {
+                    let v = g[j * nn + e];
+                    let r = (m * j) % ns;
+                    c += self.cos[r] * v;
+                    s += self.sin[r] * v;
+                }
+                gc[m * nn + e] = c;
+                gs[m * nn + e] = s;
             }
         }
     }
@@ -168,19 +230,25 @@ impl Basis {
 
     /// Adds `scale P G(t) Q^(deriv)` to `out` from the DFT sums `gc`, `gs` of G (see
     /// [`Basis::accumulate`]): the Galerkin matrix of the term `G(t) q^(deriv)(t)`, deriv = 0,
-    /// 1, 2, at fundamental `omega`.
+    /// 1, 2, at fundamental `omega`. Only the entries `e = col * n + row` of G listed in
+    /// `entries` are visited (the others must have zero sums, see [`nonzero_entries`]): the
+    /// nonlinear forces of bearings touch a few DOFs each, so their Jacobian is block-sparse.
     #[allow(clippy::too_many_arguments)]
     pub fn add_galerkin(
         &self,
         n: usize,
         gc: &[f64],
         gs: &[f64],
+        entries: &[usize],
         deriv: u32,
         omega: f64,
         scale: f64,
         mut out: MatMut<'_, f64>,
     ) {
         let nn = n * n;
+        if entries.is_empty() {
+            return;
+        }
         let sgn = |d: isize| d.signum() as f64;
         for rb in 0..self.blocks() {
             let (rk, k) = kind(rb);
@@ -211,17 +279,25 @@ impl Basis {
                 if f == 0.0 {
                     continue;
                 }
-                for col in 0..n {
-                    for row in 0..n {
-                        let v = alpha * glo[col * n + row] + beta * ghi[col * n + row];
-                        if v != 0.0 {
-                            out[(rb * n + row, cb * n + col)] += f * v;
-                        }
+                for &e in entries {
+                    let v = alpha * glo[e] + beta * ghi[e];
+                    if v != 0.0 {
+                        out[(rb * n + e % n, cb * n + e / n)] += f * v;
                     }
                 }
             }
         }
     }
+}
+
+/// The entries `e` (column-major in an `nn`-entry matrix) with a nonzero DFT sum in `gc` or
+/// `gs` (any m), into `out`.
+pub fn nonzero_entries(nn: usize, gc: &[f64], gs: &[f64], out: &mut Vec<usize>) {
+    out.clear();
+    let nm = gc.len() / nn;
+    out.extend(
+        (0..nn).filter(|&e| (0..nm).any(|m| gc[m * nn + e] != 0.0 || gs[m * nn + e] != 0.0)),
+    );
 }
 
 /// The highest harmonic (of `omega`) in the time-varying matrices and in the forcing of
@@ -323,6 +399,15 @@ pub struct HbSystem {
     q_t: Vec<f64>,
     qd_t: Vec<f64>,
     f_t: Vec<f64>,
+    /// A(w) column-major, and which of its `n x n` blocks are nonzero (`nb x nb`, column-major).
+    a_col: Vec<f64>,
+    a_blocks: Vec<bool>,
+    /// Samples of the nonlinear Jacobians (`n x n` column-major per sample) and the entries
+    /// nonzero in some sample.
+    j_t: Vec<f64>,
+    jd_t: Vec<f64>,
+    pat: Vec<usize>,
+    pat2: Vec<usize>,
 }
 
 impl HbSystem {
@@ -350,6 +435,12 @@ impl HbSystem {
             q_t: vec![0.0; n * ns],
             qd_t: vec![0.0; n * ns],
             f_t: vec![0.0; n * ns],
+            a_col: vec![0.0; nd * nd],
+            a_blocks: vec![true; basis.blocks() * basis.blocks()],
+            j_t: vec![0.0; n * n * ns],
+            jd_t: vec![0.0; n * n * ns],
+            pat: Vec::with_capacity(n * n),
+            pat2: Vec::with_capacity(n * n),
             basis,
             model: model.clone_box(),
             omega,
@@ -451,16 +542,31 @@ impl HbSystem {
                         self.basis
                             .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
                     }
+                    nonzero_entries(n * n, &self.gc, &self.gs, &mut self.pat);
                     self.basis.add_galerkin(
                         n,
                         &self.gc,
                         &self.gs,
+                        &self.pat,
                         deriv,
                         omega,
                         1.0,
                         self.a_lin.as_mut(),
                     );
                 }
+            }
+        }
+        // A(w) by columns for the residual, and its nonzero blocks.
+        let (nd, nb) = (self.size(), self.basis.blocks());
+        for c in 0..nd {
+            for r in 0..nd {
+                self.a_col[c * nd + r] = self.a_lin[(r, c)];
+            }
+        }
+        for cb in 0..nb {
+            for rb in 0..nb {
+                self.a_blocks[cb * nb + rb] = (cb * n..(cb + 1) * n)
+                    .any(|c| (rb * n..(rb + 1) * n).any(|r| self.a_col[c * nd + r] != 0.0));
             }
         }
         // Forcing.
@@ -474,13 +580,30 @@ impl HbSystem {
 
     /// `r = R(x)`.
     pub fn residual(&mut self, x: &[f64], r: &mut [f64]) {
-        let nd = self.size();
-        for (i, ri) in r.iter_mut().enumerate().take(nd) {
-            let mut s = -self.f_hat[i];
-            for (j, xj) in x.iter().enumerate() {
-                s += self.a_lin[(i, j)] * xj;
+        let (n, nd, nb) = (self.n, self.size(), self.basis.blocks());
+        for (ri, fi) in r[..nd].iter_mut().zip(&self.f_hat) {
+            *ri = -fi;
+        }
+        // A x by columns, over the nonzero blocks of A and the nonzero entries of x only.
+        for cb in 0..nb {
+            for c in cb * n..(cb + 1) * n {
+                let xc = x[c];
+                if xc == 0.0 {
+                    continue;
+                }
+                let col = &self.a_col[c * nd..(c + 1) * nd];
+                for rb in 0..nb {
+                    if !self.a_blocks[cb * nb + rb] {
+                        continue;
+                    }
+                    for (ri, a) in r[rb * n..(rb + 1) * n]
+                        .iter_mut()
+                        .zip(&col[rb * n..(rb + 1) * n])
+                    {
+                        *ri += a * xc;
+                    }
+                }
             }
-            *ri = s;
         }
         if self.nonlinear {
             self.nonlinear_samples(x);
@@ -502,12 +625,11 @@ impl HbSystem {
 
     /// The DFT sums of `J = df_nl/dq` into (gc, gs) and of `J_d = df_nl/dq'` into (gc2, gs2)
     /// along the solution `x`; `q_t`, `qd_t` must hold its samples.
+    /// Only the entries nonzero in some sample are transformed (`pat`, `pat2`), and entries
+    /// constant over the period get exact sums (see [`Basis::dft_sums`]).
     fn jacobian_sums(&mut self) {
         let n = self.n;
-        self.gc.fill(0.0);
-        self.gs.fill(0.0);
-        self.gc2.fill(0.0);
-        self.gs2.fill(0.0);
+        let nn = n * n;
         for j in 0..self.basis.samples {
             let t = self.t(j);
             let (a, b) = (j * n, (j + 1) * n);
@@ -518,11 +640,24 @@ impl HbSystem {
                 self.tmp.as_mut(),
                 self.tmp2.as_mut(),
             );
-            self.basis
-                .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
-            self.basis
-                .accumulate(j, self.tmp2.as_ref(), &mut self.gc2, &mut self.gs2);
+            for c in 0..n {
+                for r in 0..n {
+                    self.j_t[j * nn + c * n + r] = self.tmp[(r, c)];
+                    self.jd_t[j * nn + c * n + r] = self.tmp2[(r, c)];
+                }
+            }
         }
+        let ns = self.basis.samples;
+        let nonzero = |g: &[f64], e: usize| (0..ns).any(|j| g[j * nn + e] != 0.0);
+        self.pat.clear();
+        self.pat.extend((0..nn).filter(|&e| nonzero(&self.j_t, e)));
+        self.pat2.clear();
+        self.pat2
+            .extend((0..nn).filter(|&e| nonzero(&self.jd_t, e)));
+        self.basis
+            .dft_sums(nn, &self.j_t, &self.pat, &mut self.gc, &mut self.gs);
+        self.basis
+            .dft_sums(nn, &self.jd_t, &self.pat2, &mut self.gc2, &mut self.gs2);
     }
 
     /// `r = R(x)` and `jac = dR/dx` (exact: the derivative of the discrete residual).
@@ -534,9 +669,9 @@ impl HbSystem {
             self.jacobian_sums();
             let (n, w) = (self.n, self.omega);
             self.basis
-                .add_galerkin(n, &self.gc, &self.gs, 0, w, 1.0, jac.rb_mut());
+                .add_galerkin(n, &self.gc, &self.gs, &self.pat, 0, w, 1.0, jac.rb_mut());
             self.basis
-                .add_galerkin(n, &self.gc2, &self.gs2, 1, w, 1.0, jac.rb_mut());
+                .add_galerkin(n, &self.gc2, &self.gs2, &self.pat2, 1, w, 1.0, jac.rb_mut());
         }
     }
 
@@ -585,19 +720,21 @@ impl HbSystem {
                 self.basis
                     .accumulate(j, self.tmp.as_ref(), &mut self.gc2, &mut self.gs2);
             }
+            nonzero_entries(n * n, &self.gc, &self.gs, &mut self.pat);
+            nonzero_entries(n * n, &self.gc2, &self.gs2, &mut self.pat2);
             self.basis
-                .add_galerkin(n, &self.gc, &self.gs, 0, w, 1.0, d2.rb_mut());
+                .add_galerkin(n, &self.gc, &self.gs, &self.pat, 0, w, 1.0, d2.rb_mut());
             self.basis
-                .add_galerkin(n, &self.gc, &self.gs, 1, w, 2.0, d1.rb_mut());
+                .add_galerkin(n, &self.gc, &self.gs, &self.pat, 1, w, 2.0, d1.rb_mut());
             self.basis
-                .add_galerkin(n, &self.gc2, &self.gs2, 0, w, 1.0, d1.rb_mut());
+                .add_galerkin(n, &self.gc2, &self.gs2, &self.pat2, 0, w, 1.0, d1.rb_mut());
         }
         if self.nonlinear {
             self.basis
                 .synthesize(n, w, x, &mut self.q_t, &mut self.qd_t);
             self.jacobian_sums();
             self.basis
-                .add_galerkin(n, &self.gc2, &self.gs2, 0, w, 1.0, d1.rb_mut());
+                .add_galerkin(n, &self.gc2, &self.gs2, &self.pat2, 0, w, 1.0, d1.rb_mut());
         }
     }
 }
@@ -637,7 +774,8 @@ mod tests {
         let nd = n * basis.blocks();
         for deriv in 0..3u32 {
             let mut fast = Mat::<f64>::zeros(nd, nd);
-            basis.add_galerkin(n, &gc, &gs, deriv, w, 1.0, fast.as_mut());
+            let all: Vec<usize> = (0..n * n).collect();
+            basis.add_galerkin(n, &gc, &gs, &all, deriv, w, 1.0, fast.as_mut());
             let mut direct = Mat::<f64>::zeros(nd, nd);
             for cb in 0..basis.blocks() {
                 for col in 0..n {

@@ -15,9 +15,12 @@
 //!   failed corrector or a tangent that turned by more than ~25 degrees; below `min_step` the
 //!   continuation is stuck and says where.
 //!
+//! One corrector iteration costs one residual-and-Jacobian evaluation, two residuals (the
+//! central difference) and one LU of the bordered matrix; the tangent at the converged point
+//! reuses the bordered matrix the converged iterate assembled (one more LU, no evaluation).
 //! A Newton iteration at a fixed parameter allocates nothing; moving the parameter rebuilds the
-//! model (`at_speed`, or a config `build` with the new excitation frequency) once per corrector
-//! iteration.
+//! model (`at_speed`, or a config `build` with the new excitation frequency) three times per
+//! corrector iteration (lambda and lambda +- h).
 
 use super::aft::HbSystem;
 use super::fundamental::{self, Fundamental};
@@ -184,8 +187,14 @@ fn tangent(
     sl: f64,
     sr: f64,
 ) -> Result<()> {
-    let nd = x.len();
     bordered(tr, w, x, lambda, t_old, sx, sl, sr)?;
+    tangent_from_bordered(w, lambda, t)
+}
+
+/// As [`tangent`] when `w.ext` already holds the (unfactored) bordered Jacobian at the point
+/// with last row `t_old`: the corrector's converged iterate leaves it there.
+fn tangent_from_bordered(w: &mut Work, lambda: f64, t: &mut [f64]) -> Result<()> {
+    let nd = t.len() - 1;
     w.rhs.fill(0.0);
     w.rhs[nd] = 1.0;
     if !w.lu.solve_in_place(w.ext.as_mut(), &mut w.rhs) {
@@ -304,7 +313,8 @@ pub fn continue_branch(
         }
         let accepted = match converged {
             Some(it) => {
-                tangent(tr, &mut w, &xc, lc, &t, &mut t_new, sx, sl, sr)?;
+                // The converged iterate's bordered Jacobian (row t) is the tangent's matrix.
+                tangent_from_bordered(&mut w, lc, &mut t_new)?;
                 let cos: f64 = t.iter().zip(&t_new).map(|(a, b)| a * b).sum();
                 if cos < 0.9 && ds > ds_min {
                     last_error = format!("the tangent turned too fast (cos {cos:.3})");

@@ -439,40 +439,106 @@ impl HbSolution {
     }
 }
 
-/// max over one period of `f(theta)`: sampled, then refined by golden section around the best
-/// sample (to ~1e-12 relative in theta).
-fn max_over_period(samples: usize, f: impl Fn(f64) -> f64) -> f64 {
+/// The value and first two theta-derivatives of the scalar trigonometric series
+/// `c[0] + sum_k c[2k-1] cos(k theta) + c[2k] sin(k theta)` (one `sin_cos`, the multiples by
+/// the angle-addition recurrence).
+fn series3(c: &[f64], theta: f64) -> (f64, f64, f64) {
+    let (s1, c1) = theta.sin_cos();
+    let (mut ck, mut sk) = (1.0, 0.0);
+    let (mut v, mut d1, mut d2) = (c[0], 0.0, 0.0);
+    for k in 1..=c.len() / 2 {
+        (ck, sk) = (ck * c1 - sk * s1, sk * c1 + ck * s1);
+        let (a, b, kf) = (c[2 * k - 1], c[2 * k], k as f64);
+        v += a * ck + b * sk;
+        d1 += kf * (b * ck - a * sk);
+        d2 -= kf * kf * (a * ck + b * sk);
+    }
+    (v, d1, d2)
+}
+
+/// max over one period of the magnitude of one series (`cs.len() == 1`) or of the planar
+/// vector of two (`sqrt(u^2 + v^2)`), each as in [`series3`] (2H + 1 coefficients): sampled at
+/// `samples` points (a table), then refined by Newton on the derivative of the squared
+/// magnitude from the best sample (converges to round-off in theta in a few steps), with golden
+/// section on `[best - dt, best + dt]` (to ~1e-12 relative in theta) as the fallback when
+/// Newton leaves that bracket or the curvature is not that of a maximum.
+fn max_magnitude(samples: usize, cs: &[&[f64]], table: &[(f64, f64)]) -> f64 {
     let tau = 2.0 * std::f64::consts::PI;
     let dt = tau / samples as f64;
-    let (mut best, mut arg) = (f64::NEG_INFINITY, 0.0);
+    let h = cs[0].len() / 2;
+    let sq = |th: f64| {
+        cs.iter()
+            .map(|c| {
+                let (v, d1, d2) = series3(c, th);
+                (v * v, 2.0 * v * d1, 2.0 * (d1 * d1 + v * d2))
+            })
+            .fold((0.0, 0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2))
+    };
+    let (mut best, mut jbest) = (f64::NEG_INFINITY, 0);
     for j in 0..samples {
-        let th = j as f64 * dt;
-        let v = f(th);
+        let v: f64 = cs
+            .iter()
+            .map(|c| {
+                let mut v = c[0];
+                for k in 1..=h {
+                    let (ck, sk) = table[(k * j) % samples];
+                    v += c[2 * k - 1] * ck + c[2 * k] * sk;
+                }
+                v * v
+            })
+            .sum();
         if v > best {
             best = v;
-            arg = th;
+            jbest = j;
         }
     }
-    let (mut a, mut b) = (arg - dt, arg + dt);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..60 {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
+    if best == 0.0 {
+        // A trigonometric polynomial of degree <= 2H zero at more than 4H samples is zero.
+        return 0.0;
+    }
+    let arg = jbest as f64 * dt;
+    // Newton on d/dtheta |.|^2 = 0.
+    let mut th = arg;
+    let mut newton = None;
+    for _ in 0..20 {
+        let (_, g, c) = sq(th);
+        if !(c < 0.0) {
+            break;
+        }
+        let step = g / c;
+        th -= step;
+        if (th - arg).abs() > dt {
+            break;
+        }
+        if step.abs() <= 1e-14 * tau {
+            newton = Some(sq(th).0);
+            break;
         }
     }
-    best.max(fc).max(fd)
+    let refined = newton.unwrap_or_else(|| {
+        let f = |th: f64| sq(th).0;
+        let (mut a, mut b) = (arg - dt, arg + dt);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (f(c), f(d));
+        for _ in 0..60 {
+            if fc > fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - g * (b - a);
+                fc = f(c);
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + g * (b - a);
+                fd = f(d);
+            }
+        }
+        fc.max(fd)
+    });
+    best.max(refined).sqrt()
 }
 
 /// Amplitudes of a solution (see [`HbPoint`]).
@@ -486,22 +552,29 @@ fn make_point(
     iterations: usize,
 ) -> HbPoint {
     let ns = (16 * h + 1).max(64);
-    let dot = |row: &[f64], q: &[f64]| row.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
-    let eval = |th: f64| {
-        let mut q = vec![0.0; n];
-        aft::evaluate(n, h, &x, th, &mut q);
-        q
+    let nb = 2 * h + 1;
+    let table: Vec<(f64, f64)> = (0..ns)
+        .map(|r| {
+            let (s, c) = (2.0 * std::f64::consts::PI * r as f64 / ns as f64).sin_cos();
+            (c, s)
+        })
+        .collect();
+    let dof_series = |i: usize| (0..nb).map(|b| x[b * n + i]).collect::<Vec<f64>>();
+    let dot = |row: &[f64], b: usize| {
+        row.iter()
+            .zip(&x[b * n..(b + 1) * n])
+            .map(|(a, c)| a * c)
+            .sum::<f64>()
     };
     let dof_amplitude = (0..n)
-        .map(|i| max_over_period(ns, |th| eval(th)[i].abs()))
+        .map(|i| max_magnitude(ns, &[&dof_series(i)], &table))
         .collect();
     let orbit_amplitude = orbit
         .iter()
         .map(|p| {
-            max_over_period(ns, |th| {
-                let q = eval(th);
-                dot(&p.x_row, &q).hypot(dot(&p.y_row, &q))
-            })
+            let cx: Vec<f64> = (0..nb).map(|b| dot(&p.x_row, b)).collect();
+            let cy: Vec<f64> = (0..nb).map(|b| dot(&p.y_row, b)).collect();
+            max_magnitude(ns, &[&cx, &cy], &table)
         })
         .collect();
     let harmonic_amplitude = (0..n)

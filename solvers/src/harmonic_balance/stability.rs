@@ -8,10 +8,14 @@
 //! kept, as in the literature (e.g. Peletan et al. 2013, Lazarus & Thomas 2010). The Floquet
 //! multipliers are `exp(s T)`, `T = 2 pi / w`; the solution is stable when every kept exponent
 //! has `Re s < tol w` (default tol 1e-7: round-off on an undamped system).
+//!
+//! The eigenproblem is solved block by block over the uncoupled groups of unknowns (see
+//! [`hill`]): the same eigenvalues, at every point, for far less than one dense
+//! `2 n (2H + 1)` eigenproblem when the system decouples.
 
 use super::aft::HbSystem;
 use faer::linalg::solvers::Solve;
-use faer::Mat;
+use faer::{Mat, MatRef};
 use whirl_core::{Error, Result};
 
 /// Stability of one periodic solution.
@@ -24,7 +28,52 @@ pub struct Stability {
     pub exponents: Vec<(f64, f64)>,
 }
 
+/// The connected components of the coupling graph of the `nd` unknowns: i and j are coupled
+/// when any of `mats` has a nonzero (i, j) or (j, i) entry. Each component's unknowns are in
+/// increasing order; the components are ordered by their first unknown.
+pub fn components(nd: usize, mats: &[MatRef<'_, f64>]) -> Vec<Vec<usize>> {
+    let mut parent: Vec<usize> = (0..nd).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for m in mats {
+        for c in 0..nd {
+            for r in 0..nd {
+                if r != c && m[(r, c)] != 0.0 {
+                    let (a, b) = (root(&mut parent, r), root(&mut parent, c));
+                    if a != b {
+                        parent[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+    }
+    let mut index = vec![usize::MAX; nd];
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for i in 0..nd {
+        let r = root(&mut parent, i);
+        if index[r] == usize::MAX {
+            index[r] = out.len();
+            out.push(Vec::new());
+        }
+        out[index[r]].push(i);
+    }
+    out
+}
+
 /// Hill's method at the solution `x` of `sys`; `tolerance` on `Re s / w`.
+///
+/// The quadratic problem is split into the connected components of the coupling of the
+/// unknowns in J, D1 and D2 ([`components`]) and each is linearized and solved on its own:
+/// after a permutation the three matrices are block diagonal, so the spectrum is exactly the
+/// union of the blocks' spectra, at a fraction of the cost of the `2 n (2H + 1)` eigenproblem.
+/// Blocks appear where DOFs do not interact (the axial DOF of a rotor whose bearings act per
+/// axis) and where the solution does not reach a DOF (its Jacobian is then constant over the
+/// period, which decouples the harmonics: one block per harmonic).
 pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> {
     let nd = sys.size();
     let n = sys.ndof();
@@ -34,30 +83,36 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
     sys.residual_jacobian(x, &mut r, j.as_mut());
     let (mut d1, mut d2) = (Mat::<f64>::zeros(nd, nd), Mat::<f64>::zeros(nd, nd));
     sys.hill_matrices(x, d1.as_mut(), d2.as_mut());
-    let lu = d2.partial_piv_lu();
-    let a = lu.solve(&j);
-    let b = lu.solve(&d1);
-    if a.norm_max().is_nan() || b.norm_max().is_nan() || !a.norm_max().is_finite() {
-        return Err(Error::numerical(
-            "hill stability",
-            "the mass matrix is singular",
-        ));
-    }
-    let mut c = Mat::<f64>::zeros(2 * nd, 2 * nd);
-    for i in 0..nd {
-        c[(i, nd + i)] = 1.0;
-        for k in 0..nd {
-            c[(nd + i, k)] = -a[(i, k)];
-            c[(nd + i, nd + k)] = -b[(i, k)];
+    let mut s: Vec<(f64, f64)> = Vec::with_capacity(2 * nd);
+    for idx in components(nd, &[j.as_ref(), d1.as_ref(), d2.as_ref()]) {
+        let m = idx.len();
+        let sub = |a: &Mat<f64>| Mat::from_fn(m, m, |r, c| a[(idx[r], idx[c])]);
+        let (jb, d1b, d2b) = (sub(&j), sub(&d1), sub(&d2));
+        let lu = d2b.partial_piv_lu();
+        let a = lu.solve(&jb);
+        let b = lu.solve(&d1b);
+        if !a.norm_max().is_finite() || !b.norm_max().is_finite() {
+            return Err(Error::numerical(
+                "hill stability",
+                "the mass matrix is singular",
+            ));
         }
+        let mut c = Mat::<f64>::zeros(2 * m, 2 * m);
+        for i in 0..m {
+            c[(i, m + i)] = 1.0;
+            for k in 0..m {
+                c[(m + i, k)] = -a[(i, k)];
+                c[(m + i, m + k)] = -b[(i, k)];
+            }
+        }
+        let ev = c.eigenvalues().map_err(|e| {
+            Error::numerical(
+                "hill stability",
+                format!("the eigenvalue solver did not converge: {e:?}"),
+            )
+        })?;
+        s.extend(ev.iter().map(|z| (z.re, z.im)));
     }
-    let ev = c.eigenvalues().map_err(|e| {
-        Error::numerical(
-            "hill stability",
-            format!("the eigenvalue solver did not converge: {e:?}"),
-        )
-    })?;
-    let mut s: Vec<(f64, f64)> = ev.iter().map(|z| (z.re, z.im)).collect();
     s.sort_by(|p, q| p.1.abs().total_cmp(&q.1.abs()));
     s.truncate(2 * n);
     s.sort_by(|p, q| q.0.total_cmp(&p.0));
@@ -68,4 +123,23 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
         leading_multiplier: (max_re * period).exp(),
         exponents: s,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn components_of_a_block_pattern() {
+        // Unknowns {0, 2} coupled through a, {1, 3} through b (transposed entry), 4 alone.
+        let mut a = Mat::<f64>::zeros(5, 5);
+        let mut b = Mat::<f64>::zeros(5, 5);
+        a[(0, 2)] = 1.0;
+        b[(3, 1)] = -2.0;
+        for i in 0..5 {
+            a[(i, i)] = 1.0;
+        }
+        let c = components(5, &[a.as_ref(), b.as_ref()]);
+        assert_eq!(c, vec![vec![0, 2], vec![1, 3], vec![4]]);
+    }
 }
