@@ -132,22 +132,23 @@ impl Basis {
         let ns = self.samples;
         q.fill(0.0);
         qd.fill(0.0);
-        for b in 0..self.blocks() {
-            let xb = &x[b * n..(b + 1) * n];
-            // Blocks that are exactly zero (e.g. DOFs the excitation does not reach) add nothing.
-            if xb.iter().all(|v| *v == 0.0) {
+        for i in 0..n {
+            // DOFs whose coefficients are all zero (the excitation does not reach them) stay 0.
+            if (0..self.blocks()).all(|b| x[b * n + i] == 0.0) {
                 continue;
             }
-            let (pb, dpb) = (
-                &self.phi_t[b * ns..(b + 1) * ns],
-                &self.dphi_t[b * ns..(b + 1) * ns],
-            );
-            for j in 0..ns {
-                let (p, dp) = (pb[j], omega * dpb[j]);
-                let (qj, qdj) = (&mut q[j * n..(j + 1) * n], &mut qd[j * n..(j + 1) * n]);
-                for i in 0..n {
-                    qj[i] += p * xb[i];
-                    qdj[i] += dp * xb[i];
+            for b in 0..self.blocks() {
+                let xb = x[b * n + i];
+                if xb == 0.0 {
+                    continue;
+                }
+                let (pb, dpb) = (
+                    &self.phi_t[b * ns..(b + 1) * ns],
+                    &self.dphi_t[b * ns..(b + 1) * ns],
+                );
+                for j in 0..ns {
+                    q[j * n + i] += pb[j] * xb;
+                    qd[j * n + i] += omega * dpb[j] * xb;
                 }
             }
         }
@@ -156,16 +157,19 @@ impl Basis {
     /// Adds the projection (DFT) of the samples `f` (n per sample) times `scale` to `r`.
     pub fn project_add(&self, n: usize, f: &[f64], scale: f64, r: &mut [f64]) {
         let ns = self.samples;
-        for b in 0..self.blocks() {
-            let w = scale * self.weight(b);
-            let rb = &mut r[b * n..(b + 1) * n];
-            let pb = &self.phi_t[b * ns..(b + 1) * ns];
-            for j in 0..ns {
-                let p = w * pb[j];
-                let fj = &f[j * n..(j + 1) * n];
-                for i in 0..n {
-                    rb[i] += p * fj[i];
+        for i in 0..n {
+            // DOFs with zero samples add nothing.
+            if (0..ns).all(|j| f[j * n + i] == 0.0) {
+                continue;
+            }
+            for b in 0..self.blocks() {
+                let w = scale * self.weight(b);
+                let pb = &self.phi_t[b * ns..(b + 1) * ns];
+                let mut acc = r[b * n + i];
+                for j in 0..ns {
+                    acc += w * pb[j] * f[j * n + i];
                 }
+                r[b * n + i] = acc;
             }
         }
     }
@@ -194,11 +198,16 @@ impl Basis {
             }
             for m in 0..=2 * self.harmonics {
                 let (mut c, mut s) = (0.0, 0.0);
+                // r = m j mod N, stepped.
+                let mut r = 0;
                 for j in 0..ns {
                     let v = g[j * nn + e];
-                    let r = (m * j) % ns;
                     c += self.cos[r] * v;
                     s += self.sin[r] * v;
+                    r += m;
+                    if r >= ns {
+                        r -= ns;
+                    }
                 }
                 gc[m * nn + e] = c;
                 gs[m * nn + e] = s;
@@ -399,9 +408,9 @@ pub struct HbSystem {
     q_t: Vec<f64>,
     qd_t: Vec<f64>,
     f_t: Vec<f64>,
-    /// A(w) column-major, and which of its `n x n` blocks are nonzero (`nb x nb`, column-major).
-    a_col: Vec<f64>,
-    a_blocks: Vec<bool>,
+    /// False when `a_lin` is not assembled for the current model (time-invariant models
+    /// assemble it on demand: the residual applies the blocks of M, D, K directly).
+    a_ready: bool,
     /// Samples of the nonlinear Jacobians (`n x n` column-major per sample) and the entries
     /// nonzero in some sample.
     j_t: Vec<f64>,
@@ -435,8 +444,7 @@ impl HbSystem {
             q_t: vec![0.0; n * ns],
             qd_t: vec![0.0; n * ns],
             f_t: vec![0.0; n * ns],
-            a_col: vec![0.0; nd * nd],
-            a_blocks: vec![true; basis.blocks() * basis.blocks()],
+            a_ready: false,
             j_t: vec![0.0; n * n * ns],
             jd_t: vec![0.0; n * n * ns],
             pat: Vec::with_capacity(n * n),
@@ -466,9 +474,42 @@ impl HbSystem {
     pub fn forcing(&self) -> &[f64] {
         &self.f_hat
     }
-    /// A(w), the linear part (time-varying matrices included).
-    pub fn linear_part(&self) -> MatRef<'_, f64> {
+    /// A(w), the linear part (time-varying matrices included); assembled here if it is not.
+    pub fn linear_part(&mut self) -> MatRef<'_, f64> {
+        self.assemble_linear();
         self.a_lin.as_ref()
+    }
+
+    /// Assembles the time-invariant blocks of `A(w)` into `a_lin` (zeroing it) unless it holds
+    /// them: `[[K - (kw)^2 M, kw D], [-kw D, K - (kw)^2 M]]` per harmonic k, `K` for the
+    /// constant.
+    fn assemble_linear(&mut self) {
+        if self.a_ready {
+            return;
+        }
+        let (n, omega) = (self.n, self.omega);
+        let a = &mut self.a_lin;
+        a.fill(0.0);
+        for r in 0..n {
+            for c in 0..n {
+                a[(r, c)] = self.k0[(r, c)];
+            }
+        }
+        for k in 1..=self.basis.harmonics {
+            let kw = k as f64 * omega;
+            let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+            for r in 0..n {
+                for c in 0..n {
+                    let dk = self.k0[(r, c)] - kw * kw * self.m0[(r, c)];
+                    let wd = kw * self.d0[(r, c)];
+                    a[(ic + r, ic + c)] = dk;
+                    a[(is + r, is + c)] = dk;
+                    a[(ic + r, is + c)] = wd;
+                    a[(is + r, ic + c)] = -wd;
+                }
+            }
+        }
+        self.a_ready = true;
     }
 
     #[inline]
@@ -498,29 +539,10 @@ impl HbSystem {
             lti.gyroscopic(0.0, self.tmp.as_mut());
             self.d0 += &self.tmp;
             lti.stiffness(0.0, self.k0.as_mut());
-            let a = &mut self.a_lin;
-            a.fill(0.0);
-            for r in 0..n {
-                for c in 0..n {
-                    a[(r, c)] = self.k0[(r, c)];
-                }
-            }
-            for k in 1..=self.basis.harmonics {
-                let kw = k as f64 * omega;
-                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
-                for r in 0..n {
-                    for c in 0..n {
-                        let dk = self.k0[(r, c)] - kw * kw * self.m0[(r, c)];
-                        let wd = kw * self.d0[(r, c)];
-                        a[(ic + r, ic + c)] = dk;
-                        a[(is + r, is + c)] = dk;
-                        a[(ic + r, is + c)] = wd;
-                        a[(is + r, ic + c)] = -wd;
-                    }
-                }
-            }
+            self.a_ready = false;
             // Time-varying remainders through AFT: dM q'', (dC + dG) q', dK q.
             if self.time_varying {
+                self.assemble_linear();
                 type Eval = fn(&dyn Model, f64, MatMut<'_, f64>);
                 let terms: [(Eval, Eval, u32); 3] = [
                     (|m, t, o| m.mass(t, o), |m, t, o| m.mass(t, o), 2),
@@ -556,19 +578,6 @@ impl HbSystem {
                 }
             }
         }
-        // A(w) by columns for the residual, and its nonzero blocks.
-        let (nd, nb) = (self.size(), self.basis.blocks());
-        for c in 0..nd {
-            for r in 0..nd {
-                self.a_col[c * nd + r] = self.a_lin[(r, c)];
-            }
-        }
-        for cb in 0..nb {
-            for rb in 0..nb {
-                self.a_blocks[cb * nb + rb] = (cb * n..(cb + 1) * n)
-                    .any(|c| (rb * n..(rb + 1) * n).any(|r| self.a_col[c * nd + r] != 0.0));
-            }
-        }
         // Forcing.
         for j in 0..self.basis.samples {
             let t = self.t(j);
@@ -580,27 +589,52 @@ impl HbSystem {
 
     /// `r = R(x)`.
     pub fn residual(&mut self, x: &[f64], r: &mut [f64]) {
-        let (n, nd, nb) = (self.n, self.size(), self.basis.blocks());
+        let (n, nd) = (self.n, self.size());
         for (ri, fi) in r[..nd].iter_mut().zip(&self.f_hat) {
             *ri = -fi;
         }
-        // A x by columns, over the nonzero blocks of A and the nonzero entries of x only.
-        for cb in 0..nb {
-            for c in cb * n..(cb + 1) * n {
-                let xc = x[c];
-                if xc == 0.0 {
-                    continue;
-                }
-                let col = &self.a_col[c * nd..(c + 1) * nd];
-                for rb in 0..nb {
-                    if !self.a_blocks[cb * nb + rb] {
-                        continue;
+        if self.time_varying {
+            // The assembled A(w), by columns, skipping zero unknowns.
+            for (c, &xc) in x.iter().enumerate().take(nd) {
+                if xc != 0.0 {
+                    for (i, ri) in r.iter_mut().enumerate().take(nd) {
+                        *ri += self.a_lin[(i, c)] * xc;
                     }
-                    for (ri, a) in r[rb * n..(rb + 1) * n]
-                        .iter_mut()
-                        .zip(&col[rb * n..(rb + 1) * n])
-                    {
-                        *ri += a * xc;
+                }
+            }
+        } else {
+            // The blocks of A(w) from M, D, K (see `assemble_linear`), in the same order of
+            // summation as the assembled matrix; zero unknowns skipped.
+            let (k0, m0, d0) = (&self.k0, &self.m0, &self.d0);
+            for c in 0..n {
+                let xc = x[c];
+                if xc != 0.0 {
+                    for i in 0..n {
+                        r[i] += k0[(i, c)] * xc;
+                    }
+                }
+            }
+            for k in 1..=self.basis.harmonics {
+                let kw = k as f64 * self.omega;
+                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+                for c in 0..n {
+                    let xc = x[ic + c];
+                    if xc != 0.0 {
+                        for i in 0..n {
+                            let dk = k0[(i, c)] - kw * kw * m0[(i, c)];
+                            r[ic + i] += dk * xc;
+                            r[is + i] += -(kw * d0[(i, c)]) * xc;
+                        }
+                    }
+                }
+                for c in 0..n {
+                    let xs = x[is + c];
+                    if xs != 0.0 {
+                        for i in 0..n {
+                            let dk = k0[(i, c)] - kw * kw * m0[(i, c)];
+                            r[ic + i] += kw * d0[(i, c)] * xs;
+                            r[is + i] += dk * xs;
+                        }
                     }
                 }
             }
@@ -662,6 +696,7 @@ impl HbSystem {
 
     /// `r = R(x)` and `jac = dR/dx` (exact: the derivative of the discrete residual).
     pub fn residual_jacobian(&mut self, x: &[f64], r: &mut [f64], mut jac: MatMut<'_, f64>) {
+        self.assemble_linear();
         jac.copy_from(&self.a_lin);
         self.residual(x, r);
         if self.nonlinear {

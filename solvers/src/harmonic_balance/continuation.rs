@@ -228,7 +228,7 @@ pub fn continue_branch(
     let sl = (stop - start).abs();
     let mut sx = x0.iter().fold(0.0, |m: f64, v| m.max(v.abs())).max(1e-300);
     tr.set(start)?;
-    let sr = residual_scale(&tr.sys, &x0);
+    let sr = residual_scale(&mut tr.sys, &x0);
     let unit = |user_step: f64| params.parameter.to_si(user_step) / sl;
     let (mut ds, ds_min, ds_max) = (
         unit(params.step),

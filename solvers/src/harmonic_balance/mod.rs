@@ -35,6 +35,7 @@
 
 pub mod aft;
 pub mod continuation;
+pub mod eigen;
 pub mod fundamental;
 pub mod linsolve;
 pub mod newton;
@@ -458,7 +459,7 @@ fn series3(c: &[f64], theta: f64) -> (f64, f64, f64) {
 
 /// max over one period of the magnitude of one series (`cs.len() == 1`) or of the planar
 /// vector of two (`sqrt(u^2 + v^2)`), each as in [`series3`] (2H + 1 coefficients): sampled at
-/// `samples` points (a table), then refined by Newton on the derivative of the squared
+/// `samples` points (`table[j * H + k - 1] = (cos k theta_j, sin k theta_j)`), then refined by Newton on the derivative of the squared
 /// magnitude from the best sample (converges to round-off in theta in a few steps), with golden
 /// section on `[best - dt, best + dt]` (to ~1e-12 relative in theta) as the fallback when
 /// Newton leaves that bracket or the curvature is not that of a maximum.
@@ -466,6 +467,9 @@ fn max_magnitude(samples: usize, cs: &[&[f64]], table: &[(f64, f64)]) -> f64 {
     let tau = 2.0 * std::f64::consts::PI;
     let dt = tau / samples as f64;
     let h = cs[0].len() / 2;
+    if cs.iter().all(|c| c.iter().all(|v| *v == 0.0)) {
+        return 0.0;
+    }
     let sq = |th: f64| {
         cs.iter()
             .map(|c| {
@@ -480,9 +484,8 @@ fn max_magnitude(samples: usize, cs: &[&[f64]], table: &[(f64, f64)]) -> f64 {
             .iter()
             .map(|c| {
                 let mut v = c[0];
-                for k in 1..=h {
-                    let (ck, sk) = table[(k * j) % samples];
-                    v += c[2 * k - 1] * ck + c[2 * k] * sk;
+                for (k, (ck, sk)) in table[j * h..(j + 1) * h].iter().enumerate() {
+                    v += c[2 * k + 1] * ck + c[2 * k + 2] * sk;
                 }
                 v * v
             })
@@ -553,8 +556,10 @@ fn make_point(
 ) -> HbPoint {
     let ns = (16 * h + 1).max(64);
     let nb = 2 * h + 1;
-    let table: Vec<(f64, f64)> = (0..ns)
-        .map(|r| {
+    let table: Vec<(f64, f64)> = (0..ns * h)
+        .map(|i| {
+            let (j, k) = (i / h, i % h + 1);
+            let r = (k * j) % ns;
             let (s, c) = (2.0 * std::f64::consts::PI * r as f64 / ns as f64).sin_cos();
             (c, s)
         })
@@ -665,7 +670,7 @@ fn setup(
 }
 
 /// The linear solution `A(w)^-1 P F` (the nonlinear forces dropped): the starting guess.
-fn linear_guess(sys: &HbSystem) -> Result<Vec<f64>> {
+fn linear_guess(sys: &mut HbSystem) -> Result<Vec<f64>> {
     let nd = sys.size();
     let mut a = sys.linear_part().to_owned();
     let mut x = sys.forcing().to_vec();
@@ -736,7 +741,7 @@ pub fn solve_from(
                 format!("has {} coefficients, the system {}", g.len(), sys.size()),
             ))
         }
-        None => linear_guess(&sys)?,
+        None => linear_guess(&mut sys)?,
     };
     let mut newton = newton::Newton::new(sys.size(), LuKind::Auto);
     let stats = newton.solve(&mut sys, &mut x, &params.newton(), "harmonic_balance")?;
@@ -814,7 +819,7 @@ pub fn run(
         sys,
         lambda: start,
     };
-    let mut x = linear_guess(&tr.sys)?;
+    let mut x = linear_guess(&mut tr.sys)?;
     let newton_params = params.newton();
     let mut newton = newton::Newton::new(tr.sys.size(), LuKind::Auto);
     newton.solve(

@@ -17,7 +17,7 @@ pub struct NewtonStats {
 }
 
 /// The residual scale: `||P F||`, or `||A x||` when there is no forcing.
-pub fn residual_scale(sys: &HbSystem, x: &[f64]) -> f64 {
+pub fn residual_scale(sys: &mut HbSystem, x: &[f64]) -> f64 {
     let f = norm(sys.forcing());
     if f > 0.0 {
         return f;

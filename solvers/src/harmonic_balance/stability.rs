@@ -3,7 +3,8 @@
 //! A perturbation `e^{s t} u(t)` (u periodic, in the same Fourier basis) of the periodic
 //! solution satisfies the quadratic eigenvalue problem `(s^2 D2 + s D1 + J) u = 0`, J the HB
 //! Jacobian and D1, D2 from [`HbSystem::hill_matrices`]. It is solved through its companion
-//! linearization `[[0, I], [-D2^-1 J, -D2^-1 D1]]` (size 2 n (2H + 1)). Each true Floquet
+//! linearization `[[0, I], [-D2^-1 J, -D2^-1 D1]]` (size 2 n (2H + 1)), whose eigenvalues
+//! come from the hand-written Hessenberg QR of [`super::eigen`]. Each true Floquet
 //! exponent appears 2H + 1 times, shifted by `i k w`; the 2n with the smallest `|Im s|` are
 //! kept, as in the literature (e.g. Peletan et al. 2013, Lazarus & Thomas 2010). The Floquet
 //! multipliers are `exp(s T)`, `T = 2 pi / w`; the solution is stable when every kept exponent
@@ -14,6 +15,7 @@
 //! `2 n (2H + 1)` eigenproblem when the system decouples.
 
 use super::aft::HbSystem;
+use super::eigen::Eigen;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 use whirl_core::{Error, Result};
@@ -84,6 +86,7 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
     let (mut d1, mut d2) = (Mat::<f64>::zeros(nd, nd), Mat::<f64>::zeros(nd, nd));
     sys.hill_matrices(x, d1.as_mut(), d2.as_mut());
     let mut s: Vec<(f64, f64)> = Vec::with_capacity(2 * nd);
+    let mut eig = Eigen::default();
     for idx in components(nd, &[j.as_ref(), d1.as_ref(), d2.as_ref()]) {
         let m = idx.len();
         let sub = |a: &Mat<f64>| Mat::from_fn(m, m, |r, c| a[(idx[r], idx[c])]);
@@ -97,21 +100,18 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
                 "the mass matrix is singular",
             ));
         }
-        let mut c = Mat::<f64>::zeros(2 * m, 2 * m);
-        for i in 0..m {
-            c[(i, m + i)] = 1.0;
-            for k in 0..m {
-                c[(m + i, k)] = -a[(i, k)];
-                c[(m + i, m + k)] = -b[(i, k)];
-            }
-        }
-        let ev = c.eigenvalues().map_err(|e| {
+        let companion = |i: usize, k: usize| match (i < m, k < m) {
+            (true, true) => 0.0,
+            (true, false) => (k - m == i) as u8 as f64,
+            (false, true) => -a[(i - m, k)],
+            (false, false) => -b[(i - m, k - m)],
+        };
+        eig.eigenvalues(2 * m, companion, &mut s).ok_or_else(|| {
             Error::numerical(
                 "hill stability",
-                format!("the eigenvalue solver did not converge: {e:?}"),
+                "the eigenvalue solver (Hessenberg QR) did not converge",
             )
         })?;
-        s.extend(ev.iter().map(|z| (z.re, z.im)));
     }
     s.sort_by(|p, q| p.1.abs().total_cmp(&q.1.abs()));
     s.truncate(2 * n);
