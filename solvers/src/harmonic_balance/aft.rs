@@ -27,6 +27,16 @@
 //! The DFTs are direct sums over a table of `cos(2 pi r / N)`: for the sizes harmonic balance
 //! uses (2H + 1 <= ~60, n small) this is cheaper than FFT plans and exact to round-off.
 //!
+//! Cost, and the structure it exploits (nothing here allocates after [`HbSystem::new`]):
+//! - a residual: one synthesis and one projection (`N (2H + 1)` multiply-adds per DOF, DOFs
+//!   whose coefficients or samples are all zero skipped), N model evaluations, and `A(w) x` from
+//!   the `n x n` blocks of M, D, K (the dense A(w) only for time-varying models);
+//! - a Jacobian: N model Jacobians; DFT sums only of the entries of `df/dq`, `df/dq'` that are
+//!   nonzero in some sample (bearings couple few DOFs: 9 of 25 on the rigid rotor), entries
+//!   constant over the period summed exactly (`N v` at m = 0, zero above, not sums that cancel
+//!   to round-off, so uncoupled harmonics stay exactly uncoupled); the Galerkin blocks from
+//!   those entries only, by the product-to-sum identities below.
+//!
 //! Aliasing: the projection is exact (no aliasing) when `N > 2H + p` for matrices with harmonics
 //! up to p, `N > 4H` for a cubic nonlinearity, `N > H + p_F` for forcing with harmonics up to
 //! `p_F` ([`bandwidth`] measures p and p_F).

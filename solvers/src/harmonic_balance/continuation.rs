@@ -164,8 +164,9 @@ fn bordered(
     tr.set(lambda)?;
     tr.sys.residual_jacobian(x, &mut w.r, w.jac.as_mut());
     for j in 0..nd {
-        for i in 0..nd {
-            w.ext[(i, j)] = w.jac[(i, j)] * sx / sr;
+        let (src, dst) = (w.jac.col_as_slice(j), &mut w.ext.col_as_slice_mut(j)[..nd]);
+        for (e, v) in dst.iter_mut().zip(src) {
+            *e = v * sx / sr;
         }
     }
     for (j, tj) in t.iter().enumerate() {

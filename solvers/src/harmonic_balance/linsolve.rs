@@ -31,6 +31,8 @@ pub struct Lu {
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     buf: MemBuffer,
+    /// The plain LU's copy of the matrix, column-major.
+    w: Vec<f64>,
 }
 
 impl std::fmt::Debug for Lu {
@@ -60,11 +62,18 @@ impl Lu {
             perm: vec![0; n],
             perm_inv: vec![0; n],
             buf: MemBuffer::new(req),
+            w: if use_faer {
+                Vec::new()
+            } else {
+                vec![0.0; n * n]
+            },
         }
     }
 
-    /// Factors `a` in place and solves `a x = b`, `b` overwritten by `x`. Returns false when a
-    /// pivot is zero or the solution is not finite (a singular system).
+    /// Factors `a` and solves `a x = b`, `b` overwritten by `x`. Returns false when a pivot is
+    /// zero or the solution is not finite (a singular system). `a` is overwritten by its
+    /// factors (faer) or left as it is (the plain loop factors a column-major copy: contiguous
+    /// columns, no index checks in the inner loops).
     pub fn solve_in_place(&mut self, mut a: MatMut<'_, f64>, b: &mut [f64]) -> bool {
         let n = self.n;
         debug_assert_eq!(a.nrows(), n);
@@ -82,12 +91,20 @@ impl Lu {
             let stack = MemStack::new(&mut self.buf);
             solve::solve_in_place(a.rb(), a.rb(), perm, rhs, Par::Seq, stack);
         } else {
+            let w = &mut self.w;
+            for j in 0..n {
+                let cj = &mut w[j * n..(j + 1) * n];
+                match a.rb().col(j).try_as_col_major() {
+                    Some(c) => cj.copy_from_slice(c.as_slice()),
+                    None => cj.iter_mut().enumerate().for_each(|(i, v)| *v = a[(i, j)]),
+                }
+            }
             for k in 0..n {
                 let mut p = k;
-                let mut best = a[(k, k)].abs();
+                let mut best = w[k * n + k].abs();
                 for i in k + 1..n {
-                    if a[(i, k)].abs() > best {
-                        best = a[(i, k)].abs();
+                    if w[k * n + i].abs() > best {
+                        best = w[k * n + i].abs();
                         p = i;
                     }
                 }
@@ -96,37 +113,39 @@ impl Lu {
                 }
                 if p != k {
                     for j in 0..n {
-                        let t = a[(k, j)];
-                        a[(k, j)] = a[(p, j)];
-                        a[(p, j)] = t;
+                        w.swap(j * n + k, j * n + p);
                     }
                     b.swap(k, p);
                 }
-                let inv = 1.0 / a[(k, k)];
-                for i in k + 1..n {
-                    a[(i, k)] *= inv;
+                let (left, right) = w.split_at_mut((k + 1) * n);
+                let colk = &mut left[k * n..];
+                let inv = 1.0 / colk[k];
+                for v in &mut colk[k + 1..] {
+                    *v *= inv;
                 }
-                for j in k + 1..n {
-                    let akj = a[(k, j)];
+                let colk = &colk[k + 1..];
+                for col in right.chunks_exact_mut(n) {
+                    let akj = col[k];
                     if akj != 0.0 {
-                        for i in k + 1..n {
-                            let l = a[(i, k)];
-                            a[(i, j)] -= l * akj;
+                        for (v, l) in col[k + 1..].iter_mut().zip(colk) {
+                            *v -= l * akj;
                         }
                     }
                 }
             }
             for k in 0..n {
                 let bk = b[k];
+                let colk = &w[k * n..(k + 1) * n];
                 for i in k + 1..n {
-                    b[i] -= a[(i, k)] * bk;
+                    b[i] -= colk[i] * bk;
                 }
             }
             for k in (0..n).rev() {
-                b[k] /= a[(k, k)];
+                let colk = &w[k * n..(k + 1) * n];
+                b[k] /= colk[k];
                 let bk = b[k];
                 for i in 0..k {
-                    b[i] -= a[(i, k)] * bk;
+                    b[i] -= colk[i] * bk;
                 }
             }
         }

@@ -27,6 +27,18 @@
 //! - H = 1 on a linear time-invariant model is exactly the linear steady-state harmonic
 //!   response of `whirl_core::analysis::harmonic`.
 //!
+//! # Cost
+//!
+//! Per continuation point (corrector iterations `it`, mostly 2 or 3): `it + 1` evaluations of
+//! the bordered system (residual and exact Jacobian by AFT, two residuals for `dR/dlambda`, three
+//! model rebuilds) and `it + 1` dense LUs of size `n (2H + 1) + 1`, the last one giving the
+//! tangent ([`continuation`]); then the amplitudes (one trigonometric series per DOF and orbit
+//! point, maximized by sampling and Newton). With `stability`, Hill's method runs at every point
+//! ([`stability`]): one more residual and Jacobian, the Hill matrices, and the eigenvalues of
+//! the companion matrix block by block over the uncoupled groups of unknowns. Measured on the
+//! fold case of `benches/benches/hb_fold.rs` (n = 5, H = 5, 190 points; a shared 2-core
+//! machine): ~0.1 ms per point without stability, ~0.35 ms with.
+//!
 //! # Entry points
 //!
 //! [`solve`] (one point at the model's own parameters), [`run`] (a point or a continuation, as
@@ -189,7 +201,8 @@ pub struct HarmonicBalanceParams {
     /// Default 30.
     #[serde(default = "default_iterations")]
     pub newton_iterations: usize,
-    /// Hill's-method stability of each point; default true.
+    /// Hill's-method stability of each point (every point: its own eigenvalue computation,
+    /// block-wise over uncoupled unknowns, see [`stability`]); default true.
     #[serde(default = "default_true")]
     pub stability: bool,
     /// A continuation; a single point at the model's own parameters when absent.
@@ -556,13 +569,14 @@ fn make_point(
 ) -> HbPoint {
     let ns = (16 * h + 1).max(64);
     let nb = 2 * h + 1;
-    let table: Vec<(f64, f64)> = (0..ns * h)
-        .map(|i| {
-            let (j, k) = (i / h, i % h + 1);
-            let r = (k * j) % ns;
+    let base: Vec<(f64, f64)> = (0..ns)
+        .map(|r| {
             let (s, c) = (2.0 * std::f64::consts::PI * r as f64 / ns as f64).sin_cos();
             (c, s)
         })
+        .collect();
+    let table: Vec<(f64, f64)> = (0..ns * h)
+        .map(|i| base[((i % h + 1) * (i / h)) % ns])
         .collect();
     let dof_series = |i: usize| (0..nb).map(|b| x[b * n + i]).collect::<Vec<f64>>();
     let dot = |row: &[f64], b: usize| {

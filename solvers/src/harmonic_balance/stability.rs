@@ -4,7 +4,7 @@
 //! solution satisfies the quadratic eigenvalue problem `(s^2 D2 + s D1 + J) u = 0`, J the HB
 //! Jacobian and D1, D2 from [`HbSystem::hill_matrices`]. It is solved through its companion
 //! linearization `[[0, I], [-D2^-1 J, -D2^-1 D1]]` (size 2 n (2H + 1)), whose eigenvalues
-//! come from the hand-written Hessenberg QR of [`super::eigen`]. Each true Floquet
+//! come from the hand-written Hessenberg QR of [`super::eigen`] (faer's solver if that stalls). Each true Floquet
 //! exponent appears 2H + 1 times, shifted by `i k w`; the 2n with the smallest `|Im s|` are
 //! kept, as in the literature (e.g. Peletan et al. 2013, Lazarus & Thomas 2010). The Floquet
 //! multipliers are `exp(s T)`, `T = 2 pi / w`; the solution is stable when every kept exponent
@@ -106,12 +106,19 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
             (false, true) => -a[(i - m, k)],
             (false, false) => -b[(i - m, k - m)],
         };
-        eig.eigenvalues(2 * m, companion, &mut s).ok_or_else(|| {
-            Error::numerical(
-                "hill stability",
-                "the eigenvalue solver (Hessenberg QR) did not converge",
-            )
-        })?;
+        let len = s.len();
+        if eig.eigenvalues(2 * m, companion, &mut s).is_none() {
+            // The QR iteration stalled (rare): faer's solver on the same matrix.
+            s.truncate(len);
+            let c = Mat::from_fn(2 * m, 2 * m, companion);
+            let ev = c.eigenvalues().map_err(|e| {
+                Error::numerical(
+                    "hill stability",
+                    format!("the eigenvalue solver did not converge: {e:?}"),
+                )
+            })?;
+            s.extend(ev.iter().map(|z| (z.re, z.im)));
+        }
     }
     s.sort_by(|p, q| p.1.abs().total_cmp(&q.1.abs()));
     s.truncate(2 * n);
