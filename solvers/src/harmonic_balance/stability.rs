@@ -42,10 +42,15 @@ pub fn components(nd: usize, mats: &[MatRef<'_, f64>]) -> Vec<Vec<usize>> {
         }
         i
     }
+    let mut col = vec![0.0; nd];
     for m in mats {
         for c in 0..nd {
-            for r in 0..nd {
-                if r != c && m[(r, c)] != 0.0 {
+            match m.col(c).try_as_col_major() {
+                Some(v) => col.copy_from_slice(v.as_slice()),
+                None => col.iter_mut().enumerate().for_each(|(r, v)| *v = m[(r, c)]),
+            }
+            for (r, &v) in col.iter().enumerate() {
+                if r != c && v != 0.0 {
                     let (a, b) = (root(&mut parent, r), root(&mut parent, c));
                     if a != b {
                         parent[a.max(b)] = a.min(b);
