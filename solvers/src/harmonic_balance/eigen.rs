@@ -119,8 +119,12 @@ impl Eigen {
                     if y != 0.0 {
                         y /= x;
                         self.set(i, m - 1, y);
-                        for j in m..=n {
-                            self.set(i, j, self.at(i, j) - y * self.at(m, j));
+                        // Row i -= y row m over columns m..=n (m < i: split between them).
+                        let (d, mu, iu, nu) = (self.dim, m as usize, i as usize, n as usize);
+                        let (top, bottom) = self.a.split_at_mut(iu * d);
+                        let (rm, ri) = (&top[mu * d..(mu + 1) * d], &mut bottom[..d]);
+                        for (v, w) in ri[mu..=nu].iter_mut().zip(&rm[mu..=nu]) {
+                            *v -= y * w;
                         }
                         for j in 1..=n {
                             self.set(j, m, self.at(j, m) + y * self.at(j, i));
@@ -266,14 +270,28 @@ impl Eigen {
                                 z = r / s;
                                 q /= p;
                                 r /= p;
-                                for j in k..=nn {
-                                    p = self.at(k, j) + q * self.at(k + 1, j);
-                                    if k != nn - 1 {
-                                        p += r * self.at(k + 2, j);
-                                        self.set(k + 2, j, self.at(k + 2, j) - p * z);
+                                // Rows k, k + 1 (, k + 2), columns k..=nn: contiguous slices.
+                                let (d, ku, nu) = (self.dim, k as usize, nn as usize);
+                                let (r0, rest) = self.a[ku * d..].split_at_mut(d);
+                                let (r1, rest) = rest.split_at_mut(d);
+                                if k != nn - 1 {
+                                    let r2 = &mut rest[..d];
+                                    for ((a0, a1), a2) in r0[ku..=nu]
+                                        .iter_mut()
+                                        .zip(&mut r1[ku..=nu])
+                                        .zip(&mut r2[ku..=nu])
+                                    {
+                                        let p = *a0 + q * *a1 + r * *a2;
+                                        *a2 -= p * z;
+                                        *a1 -= p * y;
+                                        *a0 -= p * x;
                                     }
-                                    self.set(k + 1, j, self.at(k + 1, j) - p * y);
-                                    self.set(k, j, self.at(k, j) - p * x);
+                                } else {
+                                    for (a0, a1) in r0[ku..=nu].iter_mut().zip(&mut r1[ku..=nu]) {
+                                        let p = *a0 + q * *a1;
+                                        *a1 -= p * y;
+                                        *a0 -= p * x;
+                                    }
                                 }
                                 let mmin = if nn < k + 3 { nn } else { k + 3 };
                                 for i in l..=mmin {
