@@ -27,6 +27,16 @@
 //! The DFTs are direct sums over a table of `cos(2 pi r / N)`: for the sizes harmonic balance
 //! uses (2H + 1 <= ~60, n small) this is cheaper than FFT plans and exact to round-off.
 //!
+//! Cost, and the structure it exploits (nothing here allocates after [`HbSystem::new`]):
+//! - a residual: one synthesis and one projection (`N (2H + 1)` multiply-adds per DOF, DOFs
+//!   whose coefficients or samples are all zero skipped), N model evaluations, and `A(w) x` from
+//!   the `n x n` blocks of M, D, K (the dense A(w) only for time-varying models);
+//! - a Jacobian: N model Jacobians; DFT sums only of the entries of `df/dq`, `df/dq'` that are
+//!   nonzero in some sample (bearings couple few DOFs: 9 of 25 on the rigid rotor), entries
+//!   constant over the period summed exactly (`N v` at m = 0, zero above, not sums that cancel
+//!   to round-off, so uncoupled harmonics stay exactly uncoupled); the Galerkin blocks from
+//!   those entries only, by the product-to-sum identities below.
+//!
 //! Aliasing: the projection is exact (no aliasing) when `N > 2H + p` for matrices with harmonics
 //! up to p, `N > 4H` for a cubic nonlinearity, `N > H + p_F` for forcing with harmonics up to
 //! `p_F` ([`bandwidth`] measures p and p_F).
@@ -60,6 +70,10 @@ pub struct Basis {
     pub samples: usize,
     cos: Vec<f64>,
     sin: Vec<f64>,
+    /// `phi_t[b * N + j]`: basis function of block b at sample j.
+    phi_t: Vec<f64>,
+    /// `dphi_t[b * N + j]`: its time derivative divided by w.
+    dphi_t: Vec<f64>,
 }
 
 impl Basis {
@@ -68,12 +82,22 @@ impl Basis {
         let (sin, cos) = (0..samples)
             .map(|r| (2.0 * std::f64::consts::PI * r as f64 / n).sin_cos())
             .unzip();
-        Basis {
+        let mut b = Basis {
             harmonics,
             samples,
             cos,
             sin,
-        }
+            phi_t: Vec::new(),
+            dphi_t: Vec::new(),
+        };
+        let nb = b.blocks();
+        b.phi_t = (0..nb * samples)
+            .map(|i| b.phi(i / samples, i % samples))
+            .collect();
+        b.dphi_t = (0..nb * samples)
+            .map(|i| b.dphi(i / samples, i % samples))
+            .collect();
+        b
     }
     /// Number of blocks, 2H + 1.
     pub fn blocks(&self) -> usize {
@@ -115,16 +139,26 @@ impl Basis {
     /// `q(t_j)` and `q'(t_j)` of the coefficients `x` (n per block) into `q`, `qd` (n per
     /// sample): the inverse DFT.
     pub fn synthesize(&self, n: usize, omega: f64, x: &[f64], q: &mut [f64], qd: &mut [f64]) {
+        let ns = self.samples;
         q.fill(0.0);
         qd.fill(0.0);
-        for j in 0..self.samples {
-            let (qj, qdj) = (&mut q[j * n..(j + 1) * n], &mut qd[j * n..(j + 1) * n]);
+        for i in 0..n {
+            // DOFs whose coefficients are all zero (the excitation does not reach them) stay 0.
+            if (0..self.blocks()).all(|b| x[b * n + i] == 0.0) {
+                continue;
+            }
             for b in 0..self.blocks() {
-                let (p, dp) = (self.phi(b, j), omega * self.dphi(b, j));
-                let xb = &x[b * n..(b + 1) * n];
-                for i in 0..n {
-                    qj[i] += p * xb[i];
-                    qdj[i] += dp * xb[i];
+                let xb = x[b * n + i];
+                if xb == 0.0 {
+                    continue;
+                }
+                let (pb, dpb) = (
+                    &self.phi_t[b * ns..(b + 1) * ns],
+                    &self.dphi_t[b * ns..(b + 1) * ns],
+                );
+                for j in 0..ns {
+                    q[j * n + i] += pb[j] * xb;
+                    qd[j * n + i] += omega * dpb[j] * xb;
                 }
             }
         }
@@ -132,14 +166,61 @@ impl Basis {
 
     /// Adds the projection (DFT) of the samples `f` (n per sample) times `scale` to `r`.
     pub fn project_add(&self, n: usize, f: &[f64], scale: f64, r: &mut [f64]) {
-        for b in 0..self.blocks() {
-            let w = scale * self.weight(b);
-            let rb = &mut r[b * n..(b + 1) * n];
-            for j in 0..self.samples {
-                let p = w * self.phi(b, j);
-                for i in 0..n {
-                    rb[i] += p * f[j * n + i];
+        let ns = self.samples;
+        for i in 0..n {
+            // DOFs with zero samples add nothing.
+            if (0..ns).all(|j| f[j * n + i] == 0.0) {
+                continue;
+            }
+            for b in 0..self.blocks() {
+                let w = scale * self.weight(b);
+                let pb = &self.phi_t[b * ns..(b + 1) * ns];
+                let mut acc = r[b * n + i];
+                for j in 0..ns {
+                    acc += w * pb[j] * f[j * n + i];
                 }
+                r[b * n + i] = acc;
+            }
+        }
+    }
+
+    /// The DFT sums of sampled matrices (see [`Basis::accumulate`]) from all N samples at once:
+    /// `g[j * n * n + e]` is entry e (column-major) of sample j. Only the entries listed in
+    /// `entries` are summed (the others must be zero in every sample; `gc`, `gs` are zeroed
+    /// first); an entry equal in every sample gets its exact sums (N v at m = 0, zero above)
+    /// instead of sums that cancel to round-off.
+    pub fn dft_sums(
+        &self,
+        nn: usize,
+        g: &[f64],
+        entries: &[usize],
+        gc: &mut [f64],
+        gs: &mut [f64],
+    ) {
+        let ns = self.samples;
+        gc.fill(0.0);
+        gs.fill(0.0);
+        for &e in entries {
+            let v0 = g[e];
+            if (1..ns).all(|j| g[j * nn + e] == v0) {
+                gc[e] = ns as f64 * v0;
+                continue;
+            }
+            for m in 0..=2 * self.harmonics {
+                let (mut c, mut s) = (0.0, 0.0);
+                // r = m j mod N, stepped.
+                let mut r = 0;
+                for j in 0..ns {
+                    let v = g[j * nn + e];
+                    c += self.cos[r] * v;
+                    s += self.sin[r] * v;
+                    r += m;
+                    if r >= ns {
+                        r -= ns;
+                    }
+                }
+                gc[m * nn + e] = c;
+                gs[m * nn + e] = s;
             }
         }
     }
@@ -168,19 +249,25 @@ impl Basis {
 
     /// Adds `scale P G(t) Q^(deriv)` to `out` from the DFT sums `gc`, `gs` of G (see
     /// [`Basis::accumulate`]): the Galerkin matrix of the term `G(t) q^(deriv)(t)`, deriv = 0,
-    /// 1, 2, at fundamental `omega`.
+    /// 1, 2, at fundamental `omega`. Only the entries `e = col * n + row` of G listed in
+    /// `entries` are visited (the others must have zero sums, see [`nonzero_entries`]): the
+    /// nonlinear forces of bearings touch a few DOFs each, so their Jacobian is block-sparse.
     #[allow(clippy::too_many_arguments)]
     pub fn add_galerkin(
         &self,
         n: usize,
         gc: &[f64],
         gs: &[f64],
+        entries: &[usize],
         deriv: u32,
         omega: f64,
         scale: f64,
         mut out: MatMut<'_, f64>,
     ) {
         let nn = n * n;
+        if entries.is_empty() {
+            return;
+        }
         let sgn = |d: isize| d.signum() as f64;
         for rb in 0..self.blocks() {
             let (rk, k) = kind(rb);
@@ -211,17 +298,25 @@ impl Basis {
                 if f == 0.0 {
                     continue;
                 }
-                for col in 0..n {
-                    for row in 0..n {
-                        let v = alpha * glo[col * n + row] + beta * ghi[col * n + row];
-                        if v != 0.0 {
-                            out[(rb * n + row, cb * n + col)] += f * v;
-                        }
+                for &e in entries {
+                    let v = alpha * glo[e] + beta * ghi[e];
+                    if v != 0.0 {
+                        out[(rb * n + e % n, cb * n + e / n)] += f * v;
                     }
                 }
             }
         }
     }
+}
+
+/// The entries `e` (column-major in an `nn`-entry matrix) with a nonzero DFT sum in `gc` or
+/// `gs` (any m), into `out`.
+pub fn nonzero_entries(nn: usize, gc: &[f64], gs: &[f64], out: &mut Vec<usize>) {
+    out.clear();
+    let nm = gc.len() / nn;
+    out.extend(
+        (0..nn).filter(|&e| (0..nm).any(|m| gc[m * nn + e] != 0.0 || gs[m * nn + e] != 0.0)),
+    );
 }
 
 /// The highest harmonic (of `omega`) in the time-varying matrices and in the forcing of
@@ -323,6 +418,15 @@ pub struct HbSystem {
     q_t: Vec<f64>,
     qd_t: Vec<f64>,
     f_t: Vec<f64>,
+    /// False when `a_lin` is not assembled for the current model (time-invariant models
+    /// assemble it on demand: the residual applies the blocks of M, D, K directly).
+    a_ready: bool,
+    /// Samples of the nonlinear Jacobians (`n x n` column-major per sample) and the entries
+    /// nonzero in some sample.
+    j_t: Vec<f64>,
+    jd_t: Vec<f64>,
+    pat: Vec<usize>,
+    pat2: Vec<usize>,
 }
 
 impl HbSystem {
@@ -350,6 +454,11 @@ impl HbSystem {
             q_t: vec![0.0; n * ns],
             qd_t: vec![0.0; n * ns],
             f_t: vec![0.0; n * ns],
+            a_ready: false,
+            j_t: vec![0.0; n * n * ns],
+            jd_t: vec![0.0; n * n * ns],
+            pat: Vec::with_capacity(n * n),
+            pat2: Vec::with_capacity(n * n),
             basis,
             model: model.clone_box(),
             omega,
@@ -375,9 +484,42 @@ impl HbSystem {
     pub fn forcing(&self) -> &[f64] {
         &self.f_hat
     }
-    /// A(w), the linear part (time-varying matrices included).
-    pub fn linear_part(&self) -> MatRef<'_, f64> {
+    /// A(w), the linear part (time-varying matrices included); assembled here if it is not.
+    pub fn linear_part(&mut self) -> MatRef<'_, f64> {
+        self.assemble_linear();
         self.a_lin.as_ref()
+    }
+
+    /// Assembles the time-invariant blocks of `A(w)` into `a_lin` (zeroing it) unless it holds
+    /// them: `[[K - (kw)^2 M, kw D], [-kw D, K - (kw)^2 M]]` per harmonic k, `K` for the
+    /// constant.
+    fn assemble_linear(&mut self) {
+        if self.a_ready {
+            return;
+        }
+        let (n, omega) = (self.n, self.omega);
+        let a = &mut self.a_lin;
+        a.fill(0.0);
+        for r in 0..n {
+            for c in 0..n {
+                a[(r, c)] = self.k0[(r, c)];
+            }
+        }
+        for k in 1..=self.basis.harmonics {
+            let kw = k as f64 * omega;
+            let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+            for r in 0..n {
+                for c in 0..n {
+                    let dk = self.k0[(r, c)] - kw * kw * self.m0[(r, c)];
+                    let wd = kw * self.d0[(r, c)];
+                    a[(ic + r, ic + c)] = dk;
+                    a[(is + r, is + c)] = dk;
+                    a[(ic + r, is + c)] = wd;
+                    a[(is + r, ic + c)] = -wd;
+                }
+            }
+        }
+        self.a_ready = true;
     }
 
     #[inline]
@@ -407,29 +549,10 @@ impl HbSystem {
             lti.gyroscopic(0.0, self.tmp.as_mut());
             self.d0 += &self.tmp;
             lti.stiffness(0.0, self.k0.as_mut());
-            let a = &mut self.a_lin;
-            a.fill(0.0);
-            for r in 0..n {
-                for c in 0..n {
-                    a[(r, c)] = self.k0[(r, c)];
-                }
-            }
-            for k in 1..=self.basis.harmonics {
-                let kw = k as f64 * omega;
-                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
-                for r in 0..n {
-                    for c in 0..n {
-                        let dk = self.k0[(r, c)] - kw * kw * self.m0[(r, c)];
-                        let wd = kw * self.d0[(r, c)];
-                        a[(ic + r, ic + c)] = dk;
-                        a[(is + r, is + c)] = dk;
-                        a[(ic + r, is + c)] = wd;
-                        a[(is + r, ic + c)] = -wd;
-                    }
-                }
-            }
+            self.a_ready = false;
             // Time-varying remainders through AFT: dM q'', (dC + dG) q', dK q.
             if self.time_varying {
+                self.assemble_linear();
                 type Eval = fn(&dyn Model, f64, MatMut<'_, f64>);
                 let terms: [(Eval, Eval, u32); 3] = [
                     (|m, t, o| m.mass(t, o), |m, t, o| m.mass(t, o), 2),
@@ -451,10 +574,12 @@ impl HbSystem {
                         self.basis
                             .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
                     }
+                    nonzero_entries(n * n, &self.gc, &self.gs, &mut self.pat);
                     self.basis.add_galerkin(
                         n,
                         &self.gc,
                         &self.gs,
+                        &self.pat,
                         deriv,
                         omega,
                         1.0,
@@ -474,13 +599,55 @@ impl HbSystem {
 
     /// `r = R(x)`.
     pub fn residual(&mut self, x: &[f64], r: &mut [f64]) {
-        let nd = self.size();
-        for (i, ri) in r.iter_mut().enumerate().take(nd) {
-            let mut s = -self.f_hat[i];
-            for (j, xj) in x.iter().enumerate() {
-                s += self.a_lin[(i, j)] * xj;
+        let (n, nd) = (self.n, self.size());
+        for (ri, fi) in r[..nd].iter_mut().zip(&self.f_hat) {
+            *ri = -fi;
+        }
+        if self.time_varying {
+            // The assembled A(w), by columns, skipping zero unknowns.
+            for (c, &xc) in x.iter().enumerate().take(nd) {
+                if xc != 0.0 {
+                    for (i, ri) in r.iter_mut().enumerate().take(nd) {
+                        *ri += self.a_lin[(i, c)] * xc;
+                    }
+                }
             }
-            *ri = s;
+        } else {
+            // The blocks of A(w) from M, D, K (see `assemble_linear`), in the same order of
+            // summation as the assembled matrix; zero unknowns skipped.
+            let (k0, m0, d0) = (&self.k0, &self.m0, &self.d0);
+            for c in 0..n {
+                let xc = x[c];
+                if xc != 0.0 {
+                    for i in 0..n {
+                        r[i] += k0[(i, c)] * xc;
+                    }
+                }
+            }
+            for k in 1..=self.basis.harmonics {
+                let kw = k as f64 * self.omega;
+                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+                for c in 0..n {
+                    let xc = x[ic + c];
+                    if xc != 0.0 {
+                        for i in 0..n {
+                            let dk = k0[(i, c)] - kw * kw * m0[(i, c)];
+                            r[ic + i] += dk * xc;
+                            r[is + i] += -(kw * d0[(i, c)]) * xc;
+                        }
+                    }
+                }
+                for c in 0..n {
+                    let xs = x[is + c];
+                    if xs != 0.0 {
+                        for i in 0..n {
+                            let dk = k0[(i, c)] - kw * kw * m0[(i, c)];
+                            r[ic + i] += kw * d0[(i, c)] * xs;
+                            r[is + i] += dk * xs;
+                        }
+                    }
+                }
+            }
         }
         if self.nonlinear {
             self.nonlinear_samples(x);
@@ -502,12 +669,11 @@ impl HbSystem {
 
     /// The DFT sums of `J = df_nl/dq` into (gc, gs) and of `J_d = df_nl/dq'` into (gc2, gs2)
     /// along the solution `x`; `q_t`, `qd_t` must hold its samples.
+    /// Only the entries nonzero in some sample are transformed (`pat`, `pat2`), and entries
+    /// constant over the period get exact sums (see [`Basis::dft_sums`]).
     fn jacobian_sums(&mut self) {
         let n = self.n;
-        self.gc.fill(0.0);
-        self.gs.fill(0.0);
-        self.gc2.fill(0.0);
-        self.gs2.fill(0.0);
+        let nn = n * n;
         for j in 0..self.basis.samples {
             let t = self.t(j);
             let (a, b) = (j * n, (j + 1) * n);
@@ -518,15 +684,29 @@ impl HbSystem {
                 self.tmp.as_mut(),
                 self.tmp2.as_mut(),
             );
-            self.basis
-                .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
-            self.basis
-                .accumulate(j, self.tmp2.as_ref(), &mut self.gc2, &mut self.gs2);
+            for c in 0..n {
+                for r in 0..n {
+                    self.j_t[j * nn + c * n + r] = self.tmp[(r, c)];
+                    self.jd_t[j * nn + c * n + r] = self.tmp2[(r, c)];
+                }
+            }
         }
+        let ns = self.basis.samples;
+        let nonzero = |g: &[f64], e: usize| (0..ns).any(|j| g[j * nn + e] != 0.0);
+        self.pat.clear();
+        self.pat.extend((0..nn).filter(|&e| nonzero(&self.j_t, e)));
+        self.pat2.clear();
+        self.pat2
+            .extend((0..nn).filter(|&e| nonzero(&self.jd_t, e)));
+        self.basis
+            .dft_sums(nn, &self.j_t, &self.pat, &mut self.gc, &mut self.gs);
+        self.basis
+            .dft_sums(nn, &self.jd_t, &self.pat2, &mut self.gc2, &mut self.gs2);
     }
 
     /// `r = R(x)` and `jac = dR/dx` (exact: the derivative of the discrete residual).
     pub fn residual_jacobian(&mut self, x: &[f64], r: &mut [f64], mut jac: MatMut<'_, f64>) {
+        self.assemble_linear();
         jac.copy_from(&self.a_lin);
         self.residual(x, r);
         if self.nonlinear {
@@ -534,9 +714,9 @@ impl HbSystem {
             self.jacobian_sums();
             let (n, w) = (self.n, self.omega);
             self.basis
-                .add_galerkin(n, &self.gc, &self.gs, 0, w, 1.0, jac.rb_mut());
+                .add_galerkin(n, &self.gc, &self.gs, &self.pat, 0, w, 1.0, jac.rb_mut());
             self.basis
-                .add_galerkin(n, &self.gc2, &self.gs2, 1, w, 1.0, jac.rb_mut());
+                .add_galerkin(n, &self.gc2, &self.gs2, &self.pat2, 1, w, 1.0, jac.rb_mut());
         }
     }
 
@@ -585,19 +765,21 @@ impl HbSystem {
                 self.basis
                     .accumulate(j, self.tmp.as_ref(), &mut self.gc2, &mut self.gs2);
             }
+            nonzero_entries(n * n, &self.gc, &self.gs, &mut self.pat);
+            nonzero_entries(n * n, &self.gc2, &self.gs2, &mut self.pat2);
             self.basis
-                .add_galerkin(n, &self.gc, &self.gs, 0, w, 1.0, d2.rb_mut());
+                .add_galerkin(n, &self.gc, &self.gs, &self.pat, 0, w, 1.0, d2.rb_mut());
             self.basis
-                .add_galerkin(n, &self.gc, &self.gs, 1, w, 2.0, d1.rb_mut());
+                .add_galerkin(n, &self.gc, &self.gs, &self.pat, 1, w, 2.0, d1.rb_mut());
             self.basis
-                .add_galerkin(n, &self.gc2, &self.gs2, 0, w, 1.0, d1.rb_mut());
+                .add_galerkin(n, &self.gc2, &self.gs2, &self.pat2, 0, w, 1.0, d1.rb_mut());
         }
         if self.nonlinear {
             self.basis
                 .synthesize(n, w, x, &mut self.q_t, &mut self.qd_t);
             self.jacobian_sums();
             self.basis
-                .add_galerkin(n, &self.gc2, &self.gs2, 0, w, 1.0, d1.rb_mut());
+                .add_galerkin(n, &self.gc2, &self.gs2, &self.pat2, 0, w, 1.0, d1.rb_mut());
         }
     }
 }
@@ -637,7 +819,8 @@ mod tests {
         let nd = n * basis.blocks();
         for deriv in 0..3u32 {
             let mut fast = Mat::<f64>::zeros(nd, nd);
-            basis.add_galerkin(n, &gc, &gs, deriv, w, 1.0, fast.as_mut());
+            let all: Vec<usize> = (0..n * n).collect();
+            basis.add_galerkin(n, &gc, &gs, &all, deriv, w, 1.0, fast.as_mut());
             let mut direct = Mat::<f64>::zeros(nd, nd);
             for cb in 0..basis.blocks() {
                 for col in 0..n {
