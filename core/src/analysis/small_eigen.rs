@@ -352,4 +352,47 @@ mod tests {
             assert!((x - y).abs() < 1e-12, "{wi:?}");
         }
     }
+
+    /// The sizes of Hill's blocks (up to 88): random matrices and badly scaled companion
+    /// matrices `[[0, I], [-K, -D]]` (K ~ 1e4, D ~ 0.1), each of faer's eigenvalues matched
+    /// by one of ours to 1e-9 of the spectral radius.
+    #[test]
+    fn matches_faer_up_to_hill_block_sizes() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for n in [16usize, 22, 40, 88] {
+            let a = Mat::from_fn(n, n, |_, _| rnd());
+            let h = n.div_ceil(2);
+            let c = Mat::from_fn(2 * h, 2 * h, |i, j| {
+                if i < h {
+                    (j == i + h) as u8 as f64
+                } else if j < h {
+                    -1e4 * (1.0 + (i + 3 * j) as f64 % 7.0) * ((i == j + h) as u8 as f64 + 0.01)
+                } else {
+                    -0.1 * ((i * j) % 5) as f64
+                }
+            });
+            for m in [a, c] {
+                let k = m.nrows();
+                let mut buf: Vec<f64> = (0..k * k).map(|e| m[(e / k, e % k)]).collect();
+                let (mut wr, mut wi) = (vec![0.0; k], vec![0.0; k]);
+                eigenvalues_in_place(&mut buf, k, &mut wr, &mut wi).unwrap();
+                let theirs = m.eigenvalues().unwrap();
+                let scale = theirs.iter().fold(1.0f64, |s, z| s.max(z.re.hypot(z.im)));
+                for z in theirs.iter() {
+                    let d = wr
+                        .iter()
+                        .zip(&wi)
+                        .map(|(re, im)| (re - z.re).hypot(im - z.im))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(d < 1e-9 * scale, "n = {k}: {z:?} not found");
+                }
+            }
+        }
+    }
 }

@@ -47,7 +47,6 @@
 
 pub mod aft;
 pub mod continuation;
-pub mod eigen;
 pub mod fundamental;
 pub mod linsolve;
 pub mod newton;

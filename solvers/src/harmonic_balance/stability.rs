@@ -4,7 +4,8 @@
 //! solution satisfies the quadratic eigenvalue problem `(s^2 D2 + s D1 + J) u = 0`, J the HB
 //! Jacobian and D1, D2 from [`HbSystem::hill_matrices`]. It is solved through its companion
 //! linearization `[[0, I], [-D2^-1 J, -D2^-1 D1]]` (size 2 n (2H + 1)), whose eigenvalues
-//! come from the hand-written Hessenberg QR of [`super::eigen`] (faer's solver if that stalls). Each true Floquet
+//! come from the small dense eigen kernel of the Campbell diagram
+//! ([`whirl_core::analysis::small_eigen`], faer's solver if its QR iteration stalls). Each true Floquet
 //! exponent appears 2H + 1 times, shifted by `i k w`; the 2n with the smallest `|Im s|` are
 //! kept, as in the literature (e.g. Peletan et al. 2013, Lazarus & Thomas 2010). The Floquet
 //! multipliers are `exp(s T)`, `T = 2 pi / w`; the solution is stable when every kept exponent
@@ -15,9 +16,9 @@
 //! `2 n (2H + 1)` eigenproblem when the system decouples.
 
 use super::aft::HbSystem;
-use super::eigen::Eigen;
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
+use whirl_core::analysis::small_eigen::eigenvalues_in_place;
 use whirl_core::{Error, Result};
 
 /// Stability of one periodic solution.
@@ -91,7 +92,8 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
     let (mut d1, mut d2) = (Mat::<f64>::zeros(nd, nd), Mat::<f64>::zeros(nd, nd));
     sys.hill_matrices(x, d1.as_mut(), d2.as_mut());
     let mut s: Vec<(f64, f64)> = Vec::with_capacity(2 * nd);
-    let mut eig = Eigen::default();
+    // Workspace of the eigen kernel, grown to the largest block.
+    let (mut cbuf, mut wr, mut wi) = (Vec::new(), Vec::new(), Vec::new());
     for idx in components(nd, &[j.as_ref(), d1.as_ref(), d2.as_ref()]) {
         let m = idx.len();
         let sub = |a: &Mat<f64>| Mat::from_fn(m, m, |r, c| a[(idx[r], idx[c])]);
@@ -111,11 +113,16 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
             (false, true) => -a[(i - m, k)],
             (false, false) => -b[(i - m, k - m)],
         };
-        let len = s.len();
-        if eig.eigenvalues(2 * m, companion, &mut s).is_none() {
+        let mm = 2 * m;
+        cbuf.clear();
+        cbuf.extend((0..mm * mm).map(|e| companion(e / mm, e % mm)));
+        wr.resize(mm, 0.0);
+        wi.resize(mm, 0.0);
+        if eigenvalues_in_place(&mut cbuf, mm, &mut wr, &mut wi).is_ok() {
+            s.extend(wr.iter().zip(&wi).map(|(&re, &im)| (re, im)));
+        } else {
             // The QR iteration stalled (rare): faer's solver on the same matrix.
-            s.truncate(len);
-            let c = Mat::from_fn(2 * m, 2 * m, companion);
+            let c = Mat::from_fn(mm, mm, companion);
             let ev = c.eigenvalues().map_err(|e| {
                 Error::numerical(
                     "hill stability",
