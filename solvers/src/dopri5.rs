@@ -441,13 +441,20 @@ impl<V: StateBuf> Stepper for Dopri5Stepper<V> {
                 "non-finite error estimate with h = {h:e} s (the solution diverges)"
             )));
         }
-        let fac11 = err.powf(self.expo1);
+        // err^expo1 and, once accepted, max(err, 1e-4)^beta from one logarithm (two pow calls
+        // were a fifth of the step's own cost).
+        let ln_err = err.ln();
+        let fac11 = (self.expo1 * ln_err).exp();
         let fac = fac11 / self.fac_old_pow_beta;
         let fac = (1.0 / self.p.fac_max).max((1.0 / self.p.fac_min).min(fac / self.p.safety));
         let mut h_new = h / fac;
         if err <= 1.0 {
             self.fac_old = err.max(1e-4);
-            self.fac_old_pow_beta = self.fac_old.powf(self.p.beta);
+            self.fac_old_pow_beta = if err > 1e-4 {
+                (self.p.beta * ln_err).exp()
+            } else {
+                self.fac_old.powf(self.p.beta)
+            };
             self.n_accept += 1;
             if self.p.stiffness_check > 0
                 && (self.n_accept % self.p.stiffness_check == 0 || self.i_stiff > 0)
