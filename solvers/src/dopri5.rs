@@ -587,7 +587,9 @@ fn error_sum(y: &[f64], y1: &[f64], h: f64, (atol, rtol): (f64, f64), k: [&[f64]
     let mut err = 0.0;
     for i in 0..n {
         let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-        let sk = atol + rtol * y[i].abs().max(y1[i].abs());
+        // max by comparison (maxpd): a NaN in y1 makes sk and so err NaN, caught by the caller.
+        let (a, b) = (y[i].abs(), y1[i].abs());
+        let sk = atol + rtol * if a > b { a } else { b };
         err += (e / sk) * (e / sk);
     }
     err

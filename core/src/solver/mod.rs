@@ -212,15 +212,26 @@ pub fn integrate(
             Step::Accepted { last } => {
                 let (ta, tb) = (stepper.previous_time(), stepper.time());
                 let x = stepper.state();
-                if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+                // sum of v * 0 is NaN exactly when some v is not finite (branch-free; the
+                // component is looked up only then).
+                let finite = x.iter().fold(0.0, |s, v| s + v * 0.0) == 0.0;
+                if let Some(i) = (!finite)
+                    .then(|| x.iter().position(|v| !v.is_finite()))
+                    .flatten()
+                {
                     return Err(Error::Solver {
                         solver: solver.name().into(),
                         t: tb,
                         message: format!("the state became non-finite (component {i}: {})", x[i]),
                     });
                 }
-                stats.h_min_used = stats.h_min_used.min(tb - ta);
-                stats.h_max_used = stats.h_max_used.max(tb - ta);
+                let h = tb - ta;
+                if h < stats.h_min_used {
+                    stats.h_min_used = h;
+                }
+                if h > stats.h_max_used {
+                    stats.h_max_used = h;
+                }
                 let slack = 1e-12 * tb.abs().max(1.0);
                 for obs in observers.iter_mut() {
                     while let Some(ts) = obs.next_time() {
