@@ -24,6 +24,21 @@ fn bench_rhs(c: &mut Criterion) {
             black_box(&dx);
         })
     });
+    // The same with each evaluation's input depending on the previous output, as in a
+    // Runge-Kutta step (`y = x + c dx` with c = 0 unknown to the compiler, so y stays x): the
+    // evaluations cannot overlap in the processor, the latency a solver sees. `fig14_rhs`
+    // (independent evaluations) measures throughput.
+    let c0 = black_box(0.0);
+    let mut y = x.clone();
+    c.bench_function("fig14_rhs_dependent", |b| {
+        b.iter(|| {
+            t += 1e-6;
+            problem.rhs(black_box(t), &y, &mut dx).unwrap();
+            for i in 0..10 {
+                y[i] = x[i] + c0 * dx[i];
+            }
+        })
+    });
 }
 
 fn bench_solvers(c: &mut Criterion) {

@@ -55,11 +55,14 @@ for name, t, ev in rows:
     print(f"{name:62} {fmt_t(t):>10} {ev if ev is not None else '-':>8} {per:>10} {ratio:>14}")
 
 rhs = crit("fig14_rhs")
+rhs_dep = crit("fig14_rhs_dependent")
 print()
-print(f"bare RHS (whirl): {fmt_t(rhs)}; python RHS: {fmt_t(peers.get('python rhs per call', {}).get('wall_time_s'))}")
+print(f"bare RHS (whirl): {fmt_t(rhs)} independent evaluations, {fmt_t(rhs_dep)} each on the previous "
+      f"one's output; python RHS: {fmt_t(peers.get('python rhs per call', {}).get('wall_time_s'))}")
 ev = counts.get("whirl_dopri5", {}).get("rhs_evaluations")
 if rhs and ev and ours:
-    print(f"dopri5 run / (evaluations x bare RHS) = {ours / (ev * rhs):.3f}")
+    print(f"dopri5 run / (evaluations x bare RHS) = {ours / (ev * rhs):.3f} (independent)"
+          + (f", {ours / (ev * rhs_dep):.3f} (dependent)" if rhs_dep else ""))
 
 camp = crit("campbell_1301_speeds")
 camp1 = crit("campbell_1301_speeds", "threads1")

@@ -8,8 +8,8 @@
 //!
 //! one real 2n x 2n solve per excitation frequency; loads at different frequencies superpose.
 
+use crate::solver::lu::{lu_factor_in_place, lu_solve_in_place};
 use crate::{Error, HarmonicLoad, Model, Result};
-use faer::linalg::solvers::Solve;
 use faer::Mat;
 use serde::Serialize;
 
@@ -42,24 +42,32 @@ impl LinearMatrices {
     /// Solves Eq. 46-47 at `omega` (rad/s) for the cos/sin load amplitudes `fc`, `fs`; returns
     /// `(q_c, q_s)`. An error if the system is singular (an undamped resonance).
     pub fn solve(&self, omega: f64, fc: &[f64], fs: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+        // A 2n x 2n system per frequency (10 x 10 for the rigid rotor): the small in-place LU
+        // of `solver::lu`, not a general library's (whose set-up costs more at this size).
         let n = self.m.nrows();
-        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
-        let mut b = Mat::<f64>::zeros(2 * n, 1);
+        let n2 = 2 * n;
+        let mut a = vec![0.0; n2 * n2];
+        let mut x = vec![0.0; n2];
+        let mut piv = vec![0; n2];
         for i in 0..n {
             for j in 0..n {
                 let dyn_k = self.k[(i, j)] - omega * omega * self.m[(i, j)];
                 let wd = omega * self.d[(i, j)];
-                a[(i, j)] = dyn_k;
-                a[(n + i, n + j)] = dyn_k;
-                a[(i, n + j)] = wd;
-                a[(n + i, j)] = -wd;
+                a[i * n2 + j] = dyn_k;
+                a[(n + i) * n2 + n + j] = dyn_k;
+                a[i * n2 + n + j] = wd;
+                a[(n + i) * n2 + j] = -wd;
             }
-            b[(i, 0)] = fc[i];
-            b[(n + i, 0)] = fs[i];
+            x[i] = fc[i];
+            x[n + i] = fs[i];
         }
-        let x = a.partial_piv_lu().solve(&b);
-        let qc: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
-        let qs: Vec<f64> = (0..n).map(|i| x[(n + i, 0)]).collect();
+        if lu_factor_in_place(&mut a, n2, &mut piv).is_ok() {
+            lu_solve_in_place(&a, n2, &piv, &mut x);
+        } else {
+            x.fill(f64::NAN);
+        }
+        let qs = x.split_off(n);
+        let qc = x;
         if qc.iter().chain(&qs).any(|v| !v.is_finite()) {
             return Err(Error::numerical(
                 "harmonic response",
