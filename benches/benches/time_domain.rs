@@ -7,8 +7,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP, FIG14_T_END};
-use whirl_core::solver::{integrate, Problem};
+use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP};
+use whirl_core::solver::Problem;
 use whirl_solvers::{NewmarkParams, Rk4Params};
 
 fn bench_rhs(c: &mut Criterion) {
@@ -43,12 +43,11 @@ fn bench_rhs(c: &mut Criterion) {
 
 fn bench_solvers(c: &mut Criterion) {
     let model = fig14_model();
-    let x0 = [0.0; 10];
     let mut g = c.benchmark_group("fig14_2s");
     g.sample_size(10);
     let d = fig14_dopri5();
     g.bench_function("whirl_dopri5", |b| {
-        b.iter(|| integrate(&d, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+        b.iter(|| whirl_benches::fig14_run(&d, model.as_ref()))
     });
     g.bench_function("ode_solvers_dopri5", |b| {
         b.iter(|| {
@@ -60,14 +59,14 @@ fn bench_solvers(c: &mut Criterion) {
         step: FIG14_RK4_STEP,
     };
     g.bench_function("whirl_rk4", |b| {
-        b.iter(|| integrate(&rk4, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+        b.iter(|| whirl_benches::fig14_run(&rk4, model.as_ref()))
     });
     // Newmark needs h = 2e-7 s (1e7 steps, ~15 s a run) for dopri5's accuracy: timed only
     // with WHIRL_BENCH_NEWMARK=1 (10 samples take minutes).
     if std::env::var_os("WHIRL_BENCH_NEWMARK").is_some() {
         let nm = NewmarkParams::new(FIG14_NEWMARK_STEP);
         g.bench_function("whirl_newmark", |b| {
-            b.iter(|| integrate(&nm, model.as_ref(), 0.0, &x0, FIG14_T_END, &mut []).unwrap())
+            b.iter(|| whirl_benches::fig14_run(&nm, model.as_ref()))
         });
     }
     g.finish();

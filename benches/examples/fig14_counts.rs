@@ -3,8 +3,8 @@
 //!
 //!     cargo run --release -p whirl-benches --example fig14_counts
 
-use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP, FIG14_T_END};
-use whirl_core::solver::{integrate, Solver};
+use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP};
+use whirl_core::solver::Solver;
 use whirl_solvers::{NewmarkParams, Rk4Params};
 
 fn main() {
@@ -24,15 +24,7 @@ fn main() {
         ),
     ];
     for (name, s) in &solvers {
-        let st = integrate(
-            s.as_ref(),
-            model.as_ref(),
-            0.0,
-            &[0.0; 10],
-            FIG14_T_END,
-            &mut [],
-        )
-        .unwrap();
+        let st = whirl_benches::fig14_run(s.as_ref(), model.as_ref());
         out.push(format!(
             "\"{name}\": {{\"rhs_evaluations\": {}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"newton_iterations\": {}}}",
             st.rhs_evaluations, st.accepted_steps, st.rejected_steps, st.newton_iterations

@@ -8,8 +8,8 @@
 //! Arguments: `setup` (the model only: subtract it), `whirl_dopri5`, `ode_solvers_dopri5`,
 //! `rhs` (44336 evaluations, the run's count).
 
-use whirl_benches::{fig14_dopri5, fig14_model, FIG14_T_END};
-use whirl_core::solver::{integrate, Problem};
+use whirl_benches::{fig14_dopri5, fig14_model};
+use whirl_core::solver::Problem;
 
 fn main() {
     let what = std::env::args()
@@ -19,15 +19,7 @@ fn main() {
     match what.as_str() {
         "setup" => {}
         "whirl_dopri5" => {
-            let st = integrate(
-                &fig14_dopri5(),
-                model.as_ref(),
-                0.0,
-                &[0.0; 10],
-                FIG14_T_END,
-                &mut [],
-            )
-            .unwrap();
+            let st = whirl_benches::fig14_run(&fig14_dopri5(), model.as_ref());
             println!("rhs evaluations {}", st.rhs_evaluations);
         }
         "ode_solvers_dopri5" => {

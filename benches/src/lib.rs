@@ -56,6 +56,15 @@ pub const FIG14_NEWMARK_STEP: f64 = NEWMARK_STEP;
 const RK4_STEP: f64 = 5.0e-5;
 const NEWMARK_STEP: f64 = 2.0e-7;
 
+/// One Fig. 14 run with `solver`: from rest to [`FIG14_T_END`], no observers.
+pub fn fig14_run(
+    solver: &dyn whirl_core::solver::Solver,
+    model: &dyn Model,
+) -> whirl_core::solver::SolverStats {
+    whirl_core::solver::integrate(solver, model, 0.0, &[0.0; 10], FIG14_T_END, &mut [])
+        .expect("the Fig. 14 run")
+}
+
 /// A state in the Fig. 14 steady state's range (displacements ~1e-5 m, velocities ~1e-3 m/s),
 /// for timing the right-hand side alone.
 pub fn fig14_typical_state() -> Vec<f64> {

@@ -38,3 +38,12 @@ pub use solver::{Solver, SolverStats};
 
 /// Re-exported so plugins and callers use the same `faer` as the traits.
 pub use faer;
+
+/// A seeded pseudo-random sequence for the kernels' tests (Knuth's 64-bit LCG, top 53 bits).
+#[cfg(test)]
+pub(crate) fn test_uniform(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}

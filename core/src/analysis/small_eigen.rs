@@ -292,12 +292,7 @@ mod tests {
     #[test]
     fn matches_faer_on_random_matrices() {
         let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
+        let mut rnd = || crate::test_uniform(&mut seed) * 2.0 - 1.0;
         for n in 1..=12 {
             for _ in 0..20 {
                 let mut a = vec![0.0; n * n];
@@ -359,12 +354,7 @@ mod tests {
     #[test]
     fn matches_faer_up_to_hill_block_sizes() {
         let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut rnd = || crate::test_uniform(&mut seed) - 0.5;
         for n in [16usize, 22, 40, 88] {
             let a = Mat::from_fn(n, n, |_, _| rnd());
             let h = n.div_ceil(2);

@@ -74,12 +74,7 @@ mod tests {
     #[test]
     fn solves_random_systems() {
         let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut rnd = || crate::test_uniform(&mut seed) - 0.5;
         for n in [1usize, 2, 5, 9] {
             let a: Vec<f64> = (0..n * n).map(|_| rnd()).collect();
             let x: Vec<f64> = (0..n).map(|_| rnd()).collect();
