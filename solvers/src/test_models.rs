@@ -171,3 +171,69 @@ impl Model for Oscillator {
         Box::new(self.clone())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use whirl_core::solver::{lu, Problem};
+
+    /// `Problem::rhs` against `M^-1 (F - f_nl - C q' - K q)` solved directly, for sizes on the
+    /// compile-time path (n <= 8) and past it (n = 11): full M, C, K, cubic terms and forcing.
+    #[test]
+    fn rhs_matches_the_first_order_form_on_both_paths() {
+        for n in [1usize, 5, 8, 9, 11] {
+            let e = |i: usize, j: usize, s: f64| s * (1.0 + ((3 * i + 7 * j) % 5) as f64);
+            let m = (0..n * n)
+                .map(|x| {
+                    let (i, j) = (x / n, x % n);
+                    if i == j {
+                        10.0 + i as f64
+                    } else {
+                        e(i, j, 0.1)
+                    }
+                })
+                .collect();
+            let c = (0..n * n).map(|x| e(x / n, x % n, 0.3)).collect();
+            let k = (0..n * n).map(|x| e(x / n, x % n, 50.0)).collect();
+            let mut o = Oscillator::new(n, m, c, k);
+            o.k3 = (0..n).map(|i| 1e3 * (i + 1) as f64).collect();
+            o.f0 = (0..n).map(|i| 2.0 - i as f64).collect();
+            o.omega = 3.0;
+            let x: Vec<f64> = (0..2 * n).map(|i| 0.1 * (i as f64 - 3.5)).collect();
+            let t = 0.7;
+            let mut dx = vec![0.0; 2 * n];
+            let mut p = Problem::new(&o).unwrap();
+            p.rhs(t, &x, &mut dx).unwrap();
+            // Again at the same time (the cached forcing) with another state.
+            let x2: Vec<f64> = x.iter().map(|v| -0.5 * v).collect();
+            let mut dx2 = vec![0.0; 2 * n];
+            p.rhs(t, &x2, &mut dx2).unwrap();
+            for (x, dx) in [(&x, &dx), (&x2, &dx2)] {
+                let (q, qd) = x.split_at(n);
+                let mut b: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let mut s = o.f0[i] * (o.omega * t).cos() - o.k3[i] * q[i].powi(3);
+                        for j in 0..n {
+                            s -= o.c[i * n + j] * qd[j] + o.k[i * n + j] * q[j];
+                        }
+                        s
+                    })
+                    .collect();
+                let mut a = o.m.clone();
+                let mut piv = vec![0; n];
+                lu::lu_factor_in_place(&mut a, n, &mut piv).unwrap();
+                lu::lu_solve_in_place(&a, n, &piv, &mut b);
+                assert_eq!(&dx[..n], qd, "n = {n}: dq = q'");
+                let scale = b.iter().fold(1e-300f64, |s, v| s.max(v.abs()));
+                for i in 0..n {
+                    assert!(
+                        (dx[n + i] - b[i]).abs() <= 1e-12 * scale,
+                        "n = {n}, i = {i}: {} vs {}",
+                        dx[n + i],
+                        b[i]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -8,7 +8,7 @@
 //! ```
 //!
 //! All buffers are sized in [`Problem::new`]. When the model is time-invariant the matrices are
-//! evaluated once and `M^-1`, `M^-1 D`, `M^-1 K` are precomputed; otherwise D and K are
+//! evaluated once and the columns of `[M^-1, -M^-1 D, -M^-1 K]` are precomputed; otherwise D and K are
 //! re-evaluated at each new time and M is refactorized only if it changed. Evaluating
 //! [`Problem::rhs`] allocates nothing. Evaluations are counted for the run statistics.
 //!
@@ -80,10 +80,6 @@ pub struct Problem<'a> {
     k: Vec<f64>,
     m_lu: Vec<f64>,
     m_piv: Vec<usize>,
-    /// Time-invariant case: M^-1, M^-1 D, M^-1 K.
-    minv: Vec<f64>,
-    minv_d: Vec<f64>,
-    minv_k: Vec<f64>,
     /// `[M^-1, -M^-1 D, -M^-1 K]` by columns (3n columns of n), for [`first_order`].
     a_cols: Vec<f64>,
     matrices_t: f64,
@@ -117,9 +113,6 @@ impl<'a> Problem<'a> {
             k: vec![0.0; nn],
             m_lu: vec![0.0; nn],
             m_piv: vec![0; n],
-            minv: vec![0.0; nn],
-            minv_d: vec![0.0; nn],
-            minv_k: vec![0.0; nn],
             a_cols: vec![0.0; 3 * nn],
             matrices_t: f64::NAN,
             f_cached: vec![0.0; n],
@@ -134,33 +127,18 @@ impl<'a> Problem<'a> {
         };
         p.evaluate_matrices(0.0, true)?;
         if p.time_invariant {
-            // M^-1 column by column, then M^-1 D and M^-1 K.
-            let mut col = vec![0.0; n];
-            for j in 0..n {
-                col.fill(0.0);
-                col[j] = 1.0;
-                lu_solve_in_place(&p.m_lu, n, &p.m_piv, &mut col);
-                for i in 0..n {
-                    p.minv[i * n + j] = col[i];
+            // The columns of [M^-1, -M^-1 D, -M^-1 K]: M solved for e_j, -D e_j and -K e_j.
+            for c in 0..3 * n {
+                let (block, j) = (c / n, c % n);
+                let col = &mut p.a_cols[c * n..(c + 1) * n];
+                for (i, v) in col.iter_mut().enumerate() {
+                    *v = match block {
+                        0 => (i == j) as u8 as f64,
+                        1 => -p.d[i * n + j],
+                        _ => -p.k[i * n + j],
+                    };
                 }
-            }
-            for i in 0..n {
-                for j in 0..n {
-                    let (mut sd, mut sk) = (0.0, 0.0);
-                    for l in 0..n {
-                        sd += p.minv[i * n + l] * p.d[l * n + j];
-                        sk += p.minv[i * n + l] * p.k[l * n + j];
-                    }
-                    p.minv_d[i * n + j] = sd;
-                    p.minv_k[i * n + j] = sk;
-                }
-            }
-            for j in 0..n {
-                for i in 0..n {
-                    p.a_cols[j * n + i] = p.minv[i * n + j];
-                    p.a_cols[(n + j) * n + i] = -p.minv_d[i * n + j];
-                    p.a_cols[(2 * n + j) * n + i] = -p.minv_k[i * n + j];
-                }
+                lu_solve_in_place(&p.m_lu, n, &p.m_piv, col);
             }
         }
         Ok(p)
@@ -324,25 +302,18 @@ impl<'a> Problem<'a> {
                 6 => first_order::<6>(a, f, fnl, q, qd, dq, dqd),
                 7 => first_order::<7>(a, f, fnl, q, qd, dq, dqd),
                 8 => first_order::<8>(a, f, fnl, q, qd, dq, dqd),
+                // The same product with the size known at run time only.
                 _ => {
-                    let (minv, minv_d, minv_k) = (&self.minv, &self.minv_d, &self.minv_k);
-                    for ((fj, fc), fnl) in self.f.iter_mut().zip(f).zip(fnl) {
-                        *fj = fc - fnl;
-                    }
-                    let f = &self.f;
                     dq.copy_from_slice(qd);
-                    for (i, out) in dqd.iter_mut().enumerate() {
-                        let row = i * n;
-                        let (a, b, c) = (
-                            &minv[row..row + n],
-                            &minv_d[row..row + n],
-                            &minv_k[row..row + n],
-                        );
-                        let mut s = 0.0;
-                        for j in 0..n {
-                            s += a[j] * f[j] - b[j] * qd[j] - c[j] * q[j];
+                    dqd.fill(0.0);
+                    for j in 0..n {
+                        let (vf, vd, vk) = (f[j] - fnl[j], qd[j], q[j]);
+                        let cf = &a[j * n..(j + 1) * n];
+                        let cd = &a[(n + j) * n..(n + j + 1) * n];
+                        let ck = &a[(2 * n + j) * n..(2 * n + j + 1) * n];
+                        for (i, out) in dqd.iter_mut().enumerate() {
+                            *out += cf[i] * vf + cd[i] * vd + ck[i] * vk;
                         }
-                        *out = s;
                     }
                 }
             }
