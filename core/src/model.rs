@@ -122,6 +122,15 @@ pub trait Model: Send + Sync + Debug {
     ) -> Result<Vec<HarmonicLoad>>;
     /// The excitations attached to the model, in config order.
     fn excitations(&self) -> &[Box<dyn Excitation>];
+    /// Moves attached excitation `index` to frequency `omega` (rad/s) in place, as
+    /// [`Excitation::with_frequency`] would and rebuilding the model from its config with it
+    /// would: harmonic-balance continuation in an excitation frequency moves it three times per
+    /// corrector iteration. `Ok(false)` when the model cannot (the default), and then the caller
+    /// rebuilds it from its config; an error names the excitation when the new one is invalid.
+    fn set_excitation_frequency(&mut self, index: usize, omega: f64) -> Result<bool> {
+        let _ = (index, omega);
+        Ok(false)
+    }
 
     /// Points whose lateral motion is reported (disk first, then each bearing).
     fn orbit_points(&self) -> Vec<OrbitPoint>;

@@ -143,19 +143,22 @@ impl Bearing {
         ]
     }
 
-    /// Adds `B^T a B` to `out`.
+    /// Adds `B^T a B` to `out` (spec 2: `B = [[1, 0, 0, 0, s], [0, 1, 0, -s, 0], [0, 0, 1, 0, 0]]`),
+    /// from B's structure: `a B` has the columns `a_0, a_1, a_2, -s a_1, s a_0`, and `B^T` maps
+    /// rows the same way (40 multiply-adds instead of the dense 450).
     fn add_congruence(&self, a: &[[f64; 3]; 3], out: &mut Mat5) {
-        let b = self.b();
-        for i in 0..NDOF {
-            for j in 0..NDOF {
-                let mut sum = 0.0;
-                for r in 0..3 {
-                    for s in 0..3 {
-                        sum += b[r][i] * a[r][s] * b[s][j];
-                    }
-                }
-                out[i][j] += sum;
-            }
+        let s = self.position;
+        // ab[r][j] = (a B)[r][j].
+        let mut ab = [[0.0; NDOF]; 3];
+        for r in 0..3 {
+            ab[r] = [a[r][0], a[r][1], a[r][2], -s * a[r][1], s * a[r][0]];
+        }
+        for j in 0..NDOF {
+            out[0][j] += ab[0][j];
+            out[1][j] += ab[1][j];
+            out[2][j] += ab[2][j];
+            out[3][j] -= s * ab[1][j];
+            out[4][j] += s * ab[0][j];
         }
     }
 }
@@ -314,16 +317,21 @@ impl RigidRotor {
             k: [[0.0; NDOF]; NDOF],
             c: [[0.0; NDOF]; NDOF],
         };
-        rotor.has_rotation = rotor
-            .excitations
-            .iter()
-            .any(|e| match e.harmonic(rotor.speed) {
-                Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
-                None => true,
-            });
+        rotor.has_rotation = rotor.base_rotates();
         rotor.assemble();
         rotor.check_restrained()?;
         Ok(rotor)
+    }
+
+    /// True when an excitation can rotate the base (a rotation DOF with nonzero amplitude, or
+    /// an excitation that is not harmonic): the base-rotation terms D_b, K_b are then needed.
+    fn base_rotates(&self) -> bool {
+        self.excitations
+            .iter()
+            .any(|e| match e.harmonic(self.speed) {
+                Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
+                None => true,
+            })
     }
 
     /// K and C from the bearings at the current speed (spec 2).
@@ -744,6 +752,22 @@ impl Model for RigidRotor {
         &self.excitations
     }
 
+    /// Replaces excitation `index` by its [`Excitation::with_frequency`] copy, validated as
+    /// [`RigidRotor::new`] validates it: the same model a rebuild would give.
+    fn set_excitation_frequency(&mut self, index: usize, omega: f64) -> Result<bool> {
+        let Some(e) = self
+            .excitations
+            .get(index)
+            .and_then(|e| e.with_frequency(omega))
+        else {
+            return Ok(false);
+        };
+        e.validate(&format!("excitations[{index}]"))?;
+        self.excitations[index] = e;
+        self.has_rotation = self.base_rotates();
+        Ok(true)
+    }
+
     /// The disk centre, then each bearing: `x = x + s theta_y`, `y = y - s theta_x` (spec 4).
     fn orbit_points(&self) -> Vec<OrbitPoint> {
         let mut pts = vec![OrbitPoint {
@@ -804,6 +828,37 @@ mod tests {
         position = 0.67
         law = { type = "linear", k = [1.0e8, 1.0e8, 1.0e8] }
     "#;
+
+    /// The structured `B^T a B` equals the dense triple product for a full, unsymmetric `a`.
+    #[test]
+    fn congruence_matches_the_dense_product() {
+        let a = [[1.0, 2.0, -3.0], [0.5, -4.0, 6.0], [7.0, 8.0, 9.5]];
+        for s in [-0.33, 0.67, 1.7] {
+            let b = Bearing {
+                name: "b".into(),
+                position: s,
+                law: Box::new(crate::Linear {
+                    k: crate::Coefficients::Diagonal([1.0; 3]),
+                    c: crate::Coefficients::default(),
+                }),
+                nonlinear: false,
+            };
+            let mut out = [[0.25; NDOF]; NDOF];
+            b.add_congruence(&a, &mut out);
+            let bm = b.b();
+            for i in 0..NDOF {
+                for j in 0..NDOF {
+                    let mut d = 0.25;
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            d += bm[r][i] * a[r][c] * bm[c][j];
+                        }
+                    }
+                    assert!((out[i][j] - d).abs() <= 1e-14 * d.abs().max(1.0), "{i} {j}");
+                }
+            }
+        }
+    }
 
     fn paper(exc: &[Box<dyn Excitation>]) -> RigidRotor {
         let cfg: RigidRotorConfig = toml::from_str(PAPER).unwrap();
@@ -945,6 +1000,39 @@ mod tests {
         let mut f0 = [0.0; NDOF];
         paper(&[]).forcing(t, &mut f0);
         assert!((f[0] - f0[0] - 5670.0 * 2e-4 * wb * wb * (wb * t).sin()).abs() < 1e-9);
+    }
+
+    /// Moving an excitation's frequency in place gives the model a rebuild gives (forcing,
+    /// damping, stiffness at several times), for a translation and for a rotation; a frequency
+    /// the excitation rejects is an error naming it.
+    #[test]
+    fn excitation_frequency_in_place_equals_rebuild() {
+        let cfg: RigidRotorConfig = toml::from_str(PAPER).unwrap();
+        for dof in [
+            whirl_core::BaseDof::TranslationZ,
+            whirl_core::BaseDof::RotationY,
+        ] {
+            let exc = [base(dof, 2e-4, 0.4)];
+            let omega = 2.0 * std::f64::consts::PI * 31.7;
+            let mut r = RigidRotor::new(&cfg, &exc).unwrap();
+            assert!(r.set_excitation_frequency(0, omega).unwrap());
+            let rebuilt = RigidRotor::new(&cfg, &[exc[0].with_frequency(omega).unwrap()]).unwrap();
+            for t in [0.0, 0.013, 0.41] {
+                let (mut f, mut g) = ([0.0; NDOF], [0.0; NDOF]);
+                r.forcing(t, &mut f);
+                rebuilt.forcing(t, &mut g);
+                assert_eq!(f, g, "{dof:?} t {t}");
+                assert_eq!(mat(|o| r.damping(t, o)), mat(|o| rebuilt.damping(t, o)));
+                assert_eq!(mat(|o| r.stiffness(t, o)), mat(|o| rebuilt.stiffness(t, o)));
+            }
+            assert_eq!(r.is_time_invariant(), rebuilt.is_time_invariant());
+            assert!(!r.set_excitation_frequency(3, omega).unwrap());
+            let e = r
+                .set_excitation_frequency(0, f64::NAN)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("excitations[0]"), "{e}");
+        }
     }
 
     /// Base rotation about Y makes C and K periodic (spec 3); the time-invariant part drops them.

@@ -186,9 +186,10 @@ impl Basis {
 
     /// The DFT sums of sampled matrices (see [`Basis::accumulate`]) from all N samples at once:
     /// `g[j * n * n + e]` is entry e (column-major) of sample j. Only the entries listed in
-    /// `entries` are summed (the others must be zero in every sample; `gc`, `gs` are zeroed
-    /// first); an entry equal in every sample gets its exact sums (N v at m = 0, zero above)
-    /// instead of sums that cancel to round-off.
+    /// `entries` are summed and written (the others must be zero in every sample, and readers
+    /// of `gc`, `gs` must visit only `entries`, as [`Basis::add_galerkin`] does); an entry
+    /// equal in every sample gets its exact sums (N v at m = 0, zero above) instead of sums
+    /// that cancel to round-off.
     pub fn dft_sums(
         &self,
         nn: usize,
@@ -198,12 +199,15 @@ impl Basis {
         gs: &mut [f64],
     ) {
         let ns = self.samples;
-        gc.fill(0.0);
-        gs.fill(0.0);
         for &e in entries {
             let v0 = g[e];
             if (1..ns).all(|j| g[j * nn + e] == v0) {
                 gc[e] = ns as f64 * v0;
+                gs[e] = 0.0;
+                for m in 1..=2 * self.harmonics {
+                    gc[m * nn + e] = 0.0;
+                    gs[m * nn + e] = 0.0;
+                }
                 continue;
             }
             for m in 0..=2 * self.harmonics {
@@ -427,6 +431,11 @@ pub struct HbSystem {
     jd_t: Vec<f64>,
     pat: Vec<usize>,
     pat2: Vec<usize>,
+    /// DOF couplings (`n x n`, column-major): by M, D, K and the time-varying matrices
+    /// (`static_coupling`, set with the model) and by the last nonlinear Jacobian
+    /// (`nl_coupling`); see [`HbSystem::dof_blocks`].
+    static_coupling: Vec<bool>,
+    nl_coupling: Vec<bool>,
 }
 
 impl HbSystem {
@@ -459,6 +468,8 @@ impl HbSystem {
             jd_t: vec![0.0; n * n * ns],
             pat: Vec::with_capacity(n * n),
             pat2: Vec::with_capacity(n * n),
+            static_coupling: vec![true; n * n],
+            nl_coupling: vec![false; n * n],
             basis,
             model: model.clone_box(),
             omega,
@@ -497,8 +508,16 @@ impl HbSystem {
         if self.a_ready {
             return;
         }
+        let mut a = std::mem::replace(&mut self.a_lin, Mat::new());
+        self.write_linear(a.as_mut());
+        self.a_lin = a;
+        self.a_ready = true;
+    }
+
+    /// The time-invariant blocks of `A(w)` (see [`Self::assemble_linear`]) into `a`, zeroed
+    /// first.
+    fn write_linear(&self, mut a: MatMut<'_, f64>) {
         let (n, omega) = (self.n, self.omega);
-        let a = &mut self.a_lin;
         a.fill(0.0);
         for r in 0..n {
             for c in 0..n {
@@ -519,7 +538,6 @@ impl HbSystem {
                 }
             }
         }
-        self.a_ready = true;
     }
 
     #[inline]
@@ -530,8 +548,19 @@ impl HbSystem {
     /// Replaces the model and fundamental and reassembles `A(w)` and `P F`. Allocates only in
     /// [`Model::time_invariant_part`] for a time-varying model.
     pub fn set_model(&mut self, model: Box<dyn Model>, omega: f64) {
-        let n = self.n;
         self.model = model;
+        self.refresh(omega);
+    }
+
+    /// The model, to change it in place (then [`HbSystem::refresh`]).
+    pub fn model_mut(&mut self) -> &mut dyn Model {
+        self.model.as_mut()
+    }
+
+    /// Reassembles `A(w)` and `P F` for the current model at fundamental `omega` (after the
+    /// model changed in place, or to move the fundamental).
+    pub fn refresh(&mut self, omega: f64) {
+        let n = self.n;
         self.omega = omega;
         self.time_varying = !self.model.is_time_invariant();
         self.nonlinear = !self.model.is_linear();
@@ -550,6 +579,12 @@ impl HbSystem {
             self.d0 += &self.tmp;
             lti.stiffness(0.0, self.k0.as_mut());
             self.a_ready = false;
+            for c in 0..n {
+                for r in 0..n {
+                    self.static_coupling[c * n + r] =
+                        self.m0[(r, c)] != 0.0 || self.d0[(r, c)] != 0.0 || self.k0[(r, c)] != 0.0;
+                }
+            }
             // Time-varying remainders through AFT: dM q'', (dC + dG) q', dK q.
             if self.time_varying {
                 self.assemble_linear();
@@ -575,6 +610,9 @@ impl HbSystem {
                             .accumulate(j, self.tmp.as_ref(), &mut self.gc, &mut self.gs);
                     }
                     nonzero_entries(n * n, &self.gc, &self.gs, &mut self.pat);
+                    for &e in &self.pat {
+                        self.static_coupling[e] = true;
+                    }
                     self.basis.add_galerkin(
                         n,
                         &self.gc,
@@ -677,19 +715,14 @@ impl HbSystem {
         for j in 0..self.basis.samples {
             let t = self.t(j);
             let (a, b) = (j * n, (j + 1) * n);
+            // Straight into the sample's column-major n x n slots.
             self.model.nonlinear_jacobian(
                 t,
                 &self.q_t[a..b],
                 &self.qd_t[a..b],
-                self.tmp.as_mut(),
-                self.tmp2.as_mut(),
+                MatMut::from_column_major_slice_mut(&mut self.j_t[j * nn..(j + 1) * nn], n, n),
+                MatMut::from_column_major_slice_mut(&mut self.jd_t[j * nn..(j + 1) * nn], n, n),
             );
-            for c in 0..n {
-                for r in 0..n {
-                    self.j_t[j * nn + c * n + r] = self.tmp[(r, c)];
-                    self.jd_t[j * nn + c * n + r] = self.tmp2[(r, c)];
-                }
-            }
         }
         let ns = self.basis.samples;
         let nonzero = |g: &[f64], e: usize| (0..ns).any(|j| g[j * nn + e] != 0.0);
@@ -698,16 +731,64 @@ impl HbSystem {
         self.pat2.clear();
         self.pat2
             .extend((0..nn).filter(|&e| nonzero(&self.jd_t, e)));
+        self.nl_coupling.fill(false);
+        for &e in self.pat.iter().chain(&self.pat2) {
+            self.nl_coupling[e] = true;
+        }
         self.basis
             .dft_sums(nn, &self.j_t, &self.pat, &mut self.gc, &mut self.gs);
         self.basis
             .dft_sums(nn, &self.jd_t, &self.pat2, &mut self.gc2, &mut self.gs2);
     }
 
+    /// Labels each of the `n (2H + 1)` unknowns with the smallest DOF of its group of coupled
+    /// DOFs: the connected components of the DOF graph with an edge for every entry of M, C + G,
+    /// K, the time-varying matrices or the last nonlinear Jacobian ([`Self::residual_jacobian`])
+    /// that is nonzero. dR/dx has no entry between groups, at any harmonic: with per-axis
+    /// bearings the axial and the lateral DOFs of a rigid rotor are two blocks, and one of
+    /// them at rest needs no factoring ([`super::linsolve::Lu::solve_blocks_in_place`]).
+    pub fn dof_blocks(&self, labels: &mut [usize]) {
+        let n = self.n;
+        debug_assert_eq!(labels.len(), self.size());
+        // Union-find on the n DOFs, in the first n labels; smallest DOF as the root.
+        let dof = &mut labels[..n];
+        for (i, l) in dof.iter_mut().enumerate() {
+            *l = i;
+        }
+        fn root(l: &[usize], mut i: usize) -> usize {
+            while l[i] != i {
+                i = l[i];
+            }
+            i
+        }
+        for c in 0..n {
+            for r in 0..n {
+                let e = c * n + r;
+                if r != c && (self.static_coupling[e] || self.nl_coupling[e]) {
+                    let (a, b) = (root(dof, r), root(dof, c));
+                    if a != b {
+                        dof[a.max(b)] = a.min(b);
+                    }
+                }
+            }
+        }
+        for i in 0..n {
+            dof[i] = root(dof, i);
+        }
+        for u in n..labels.len() {
+            labels[u] = labels[u % n];
+        }
+    }
+
     /// `r = R(x)` and `jac = dR/dx` (exact: the derivative of the discrete residual).
     pub fn residual_jacobian(&mut self, x: &[f64], r: &mut [f64], mut jac: MatMut<'_, f64>) {
-        self.assemble_linear();
-        jac.copy_from(&self.a_lin);
+        if self.time_varying {
+            self.assemble_linear();
+            jac.copy_from(&self.a_lin);
+        } else {
+            // Straight into jac: no A(w) copy.
+            self.write_linear(jac.rb_mut());
+        }
         self.residual(x, r);
         if self.nonlinear {
             // `residual` left q(t_j), q'(t_j) of x in q_t, qd_t.

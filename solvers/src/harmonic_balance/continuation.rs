@@ -7,7 +7,7 @@
 //!
 //! - predictor `y_p = y + ds t`;
 //! - corrector: Newton on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` (bordered Jacobian
-//!   `[[J s_x, R_lambda s_l] / s_R; t]`; `R_lambda` by a central difference in lambda, the
+//!   `[[J s_x, R_lambda s_l] / s_R; t]`; `R_lambda` by a forward difference in lambda, the
 //!   x-Jacobian exact);
 //! - new tangent from `[[J s_x, R_lambda s_l]; t_old] t = [0; 1]`, normalised (this keeps the
 //!   direction through turning points, where the lambda component of t changes sign);
@@ -15,12 +15,13 @@
 //!   failed corrector or a tangent that turned by more than ~25 degrees; below `min_step` the
 //!   continuation is stuck and says where.
 //!
-//! One corrector iteration costs one residual-and-Jacobian evaluation, two residuals (the
-//! central difference) and one LU of the bordered matrix; the tangent at the converged point
+//! One corrector iteration costs one residual-and-Jacobian evaluation, one more residual (the
+//! forward difference) and one LU of the bordered matrix; the tangent at the converged point
 //! reuses the bordered matrix the converged iterate assembled (one more LU, no evaluation).
-//! A Newton iteration at a fixed parameter allocates nothing; moving the parameter rebuilds the
-//! model (`at_speed`, or a config `build` with the new excitation frequency) three times per
-//! corrector iteration (lambda and lambda +- h).
+//! A Newton iteration at a fixed parameter allocates nothing; the parameter moves twice per
+//! corrector iteration (lambda + h and lambda): in place when the model can
+//! ([`Model::set_excitation_frequency`]), else by `at_speed` or a config `build` with the new
+//! excitation frequency.
 
 use super::aft::HbSystem;
 use super::fundamental::{self, Fundamental};
@@ -34,6 +35,12 @@ use whirl_core::{Error, Excitation, Model, ModelConfig, Result};
 pub trait ParameterFamily {
     /// The model at parameter `value`.
     fn at(&self, value: f64) -> Result<Box<dyn Model>>;
+    /// Moves `model` (this family's model at some value) to `value` in place; `Ok(false)` when
+    /// it cannot (the default), and then [`ParameterFamily::at`] builds it.
+    fn update(&self, model: &mut dyn Model, value: f64) -> Result<bool> {
+        let _ = (model, value);
+        Ok(false)
+    }
     /// What the parameter is, for messages (`speed`, `excitations[0] frequency`).
     fn describe(&self) -> String;
 }
@@ -78,6 +85,14 @@ impl ParameterFamily for ExcitationFrequencyFamily<'_> {
             m.at_speed(self.speed)
         })
     }
+    /// [`Model::set_excitation_frequency`]: the same model as [`Self::at`] gives, without the
+    /// config rebuild.
+    fn update(&self, model: &mut dyn Model, value: f64) -> Result<bool> {
+        if model.speed() != self.speed {
+            return Ok(false);
+        }
+        model.set_excitation_frequency(self.index, value)
+    }
     fn describe(&self) -> String {
         format!("excitations[{}] frequency", self.index)
     }
@@ -120,10 +135,22 @@ impl Tracker<'_> {
         if lambda == self.lambda {
             return Ok(());
         }
-        let m = self.family.at(lambda)?;
-        let f =
-            fundamental::locked_fundamental(&fundamental::sources(m.as_ref())?, &self.reference)?;
-        self.sys.set_model(m, f.omega);
+        // Unknown until the move succeeds: a failure below leaves no half-moved state behind.
+        self.lambda = f64::NAN;
+        if self.family.update(self.sys.model_mut(), lambda)? {
+            let f = fundamental::locked_fundamental(
+                &fundamental::sources(self.sys.model())?,
+                &self.reference,
+            )?;
+            self.sys.refresh(f.omega);
+        } else {
+            let m = self.family.at(lambda)?;
+            let f = fundamental::locked_fundamental(
+                &fundamental::sources(m.as_ref())?,
+                &self.reference,
+            )?;
+            self.sys.set_model(m, f.omega);
+        }
         self.lambda = lambda;
         Ok(())
     }
@@ -132,14 +159,41 @@ impl Tracker<'_> {
 struct Work {
     r: Vec<f64>,
     rp: Vec<f64>,
-    jac: Mat<f64>,
     ext: Mat<f64>,
     rhs: Vec<f64>,
     lu: Lu,
+    /// The blocks of `ext` (see [`border_blocks`]) and a flag per label.
+    labels: Vec<usize>,
+    touched: Vec<bool>,
 }
 
-/// Fills `w.ext` with the scaled bordered Jacobian at (x, lambda) with last row `t`, and `w.r`
-/// with R(x, lambda) (unscaled). Leaves the tracker at lambda.
+/// Labels the unknowns of the bordered system in `w.ext` with its uncoupled blocks: the DOF
+/// groups of [`HbSystem::dof_blocks`], where every group that the border (the `R_lambda` column
+/// or the tangent row) touches joins the parameter's block.
+fn border_blocks(sys: &HbSystem, w: &mut Work) {
+    let nd = w.labels.len() - 1;
+    sys.dof_blocks(&mut w.labels[..nd]);
+    w.touched.fill(false);
+    for u in 0..nd {
+        if w.ext[(u, nd)] != 0.0 || w.ext[(nd, u)] != 0.0 {
+            w.touched[w.labels[u]] = true;
+        }
+    }
+    for l in &mut w.labels[..nd] {
+        if w.touched[*l] {
+            *l = nd;
+        }
+    }
+    w.labels[nd] = nd;
+}
+
+/// Fills `w.ext` with the bordered Jacobian at (x, lambda) with last row `t`, and `w.r` with
+/// R(x, lambda) (unscaled). In the scaled unknowns the first nd rows are
+/// `[J s_x, R_lambda s_l] / s_R`; they are stored times `s_R / s_x`, as `[J, R_lambda s_l / s_x]`
+/// (a row scaling: the same solution, and J goes into `w.ext` without a copy), so their
+/// right-hand sides are divided by `s_x` instead of `s_R`. Leaves the tracker at lambda. Without `lambda_column` the
+/// `R_lambda` column of the last call stays (the corrector's later iterations: one parameter
+/// move and no difference residual each).
 #[allow(clippy::too_many_arguments)]
 fn bordered(
     tr: &mut Tracker<'_>,
@@ -149,30 +203,41 @@ fn bordered(
     t: &[f64],
     sx: f64,
     sl: f64,
-    sr: f64,
+    lambda_column: bool,
 ) -> Result<()> {
     let nd = x.len();
-    // R_lambda by a central difference.
-    let h = 1e-6 * lambda.abs().max(1e-3 * sl);
+    if !lambda_column {
+        // Keep the R_lambda column of the last call (a chord in lambda within one corrector).
+        tr.set(lambda)?;
+        tr.sys
+            .residual_jacobian(x, &mut w.r, w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
+        set_border_row(w, t);
+        border_blocks(&tr.sys, w);
+        return Ok(());
+    }
+    // R_lambda by a forward difference (h ~ sqrt(eps) relative: truncation and round-off both
+    // ~1e-8 relative, ample for a Jacobian column), from R(x, lambda + h) and the R(x, lambda)
+    // the Jacobian evaluation gives: two parameter moves, two residuals.
+    let h = 1e-8 * lambda.abs().max(1e-3 * sl);
     tr.set(lambda + h)?;
     tr.sys.residual(x, &mut w.rp);
-    tr.set(lambda - h)?;
-    tr.sys.residual(x, &mut w.r);
-    for i in 0..nd {
-        w.ext[(i, nd)] = (w.rp[i] - w.r[i]) / (2.0 * h) * sl / sr;
-    }
     tr.set(lambda)?;
-    tr.sys.residual_jacobian(x, &mut w.r, w.jac.as_mut());
-    for j in 0..nd {
-        let (src, dst) = (w.jac.col_as_slice(j), &mut w.ext.col_as_slice_mut(j)[..nd]);
-        for (e, v) in dst.iter_mut().zip(src) {
-            *e = v * sx / sr;
-        }
+    tr.sys
+        .residual_jacobian(x, &mut w.r, w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
+    for i in 0..nd {
+        w.ext[(i, nd)] = (w.rp[i] - w.r[i]) / h * sl / sx;
     }
+    set_border_row(w, t);
+    border_blocks(&tr.sys, w);
+    Ok(())
+}
+
+/// The bordered matrix's last row, `t`.
+fn set_border_row(w: &mut Work, t: &[f64]) {
+    let nd = t.len() - 1;
     for (j, tj) in t.iter().enumerate() {
         w.ext[(nd, j)] = *tj;
     }
-    Ok(())
 }
 
 /// The unit tangent at (x, lambda) continuing the direction `t_old`, into `t`.
@@ -186,9 +251,8 @@ fn tangent(
     t: &mut [f64],
     sx: f64,
     sl: f64,
-    sr: f64,
 ) -> Result<()> {
-    bordered(tr, w, x, lambda, t_old, sx, sl, sr)?;
+    bordered(tr, w, x, lambda, t_old, sx, sl, true)?;
     tangent_from_bordered(w, lambda, t)
 }
 
@@ -198,7 +262,10 @@ fn tangent_from_bordered(w: &mut Work, lambda: f64, t: &mut [f64]) -> Result<()>
     let nd = t.len() - 1;
     w.rhs.fill(0.0);
     w.rhs[nd] = 1.0;
-    if !w.lu.solve_in_place(w.ext.as_mut(), &mut w.rhs) {
+    if !w
+        .lu
+        .solve_blocks_in_place(w.ext.as_ref(), &mut w.rhs, Some(&w.labels))
+    {
         return Err(Error::numerical(
             "harmonic_balance continuation",
             format!("singular bordered Jacobian at parameter {lambda:.6e} (a branch point?)"),
@@ -239,17 +306,18 @@ pub fn continue_branch(
     let mut w = Work {
         r: vec![0.0; nd],
         rp: vec![0.0; nd],
-        jac: Mat::zeros(nd, nd),
         ext: Mat::zeros(nd + 1, nd + 1),
         rhs: vec![0.0; nd + 1],
         lu: Lu::new(nd + 1, lu),
+        labels: vec![0; nd + 1],
+        touched: vec![false; nd + 1],
     };
     let mut t = vec![0.0; nd + 1];
     let mut t_old = vec![0.0; nd + 1];
     t_old[nd] = dir;
     let mut x = x0;
     let mut lambda = start;
-    tangent(tr, &mut w, &x, lambda, &t_old.clone(), &mut t, sx, sl, sr)?;
+    tangent(tr, &mut w, &x, lambda, &t_old.clone(), &mut t, sx, sl)?;
     let mut branch = Branch {
         points: vec![BranchPoint {
             parameter: start,
@@ -276,7 +344,7 @@ pub fn continue_branch(
         let mut lc = y_pred[nd] * sl;
         let mut converged = None;
         for it in 0..=params.corrector_iterations {
-            if let Err(e) = bordered(tr, &mut w, &xc, lc, &t, sx, sl, sr) {
+            if let Err(e) = bordered(tr, &mut w, &xc, lc, &t, sx, sl, it == 0) {
                 last_error = e.to_string();
                 break;
             }
@@ -295,15 +363,19 @@ pub fn continue_branch(
                 );
                 break;
             }
+            // Rows 0..nd of the bordered system are stored times s_R / s_x (see `bordered`).
             for i in 0..nd {
-                w.rhs[i] = -w.r[i] / sr;
+                w.rhs[i] = -w.r[i] / sx;
             }
             let arc: f64 = (0..nd)
                 .map(|i| t[i] * (xc[i] / sx - y_pred[i]))
                 .sum::<f64>()
                 + t[nd] * (lc / sl - y_pred[nd]);
             w.rhs[nd] = -arc;
-            if !w.lu.solve_in_place(w.ext.as_mut(), &mut w.rhs) {
+            if !w
+                .lu
+                .solve_blocks_in_place(w.ext.as_ref(), &mut w.rhs, Some(&w.labels))
+            {
                 last_error = format!("singular bordered Jacobian (relative residual {rel:.3e})");
                 break;
             }

@@ -4,13 +4,19 @@
 //! faer 1.0 / 1.9 us at n = 15, 6.3 / 20 us at 35, 17 / 13 at 55, 37 / 39 at 75, 113 / 55 at
 //! 95, 756 / 302 at 205, 2479 / 727 at 305; a shared 2-core machine, so +-30 %).
 //! The workspace is sized once; factor and solve allocate nothing.
+//!
+//! [`Lu::solve_blocks_in_place`] first splits the system into its uncoupled blocks (the
+//! connected components of the graph with an edge i - j for every nonzero a_ij or a_ji, the
+//! block-diagonal form a sparse direct solver finds) and factors only the blocks whose right-hand
+//! side is nonzero: a harmonic-balance system of a rotor whose axial mode alone is excited
+//! (lateral DOFs at rest) or whose lateral modes alone are (axial at rest) is two such blocks.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::reborrow::{Reborrow, ReborrowMut};
 #[cfg(test)]
 use faer::Mat;
-use faer::{MatMut, Par};
+use faer::{MatMut, MatRef, Par};
 
 /// Systems of at least this size use `faer`; smaller ones the plain loop.
 pub const FAER_THRESHOLD: usize = 80;
@@ -27,12 +33,19 @@ pub enum LuKind {
 /// An in-place LU workspace for `n x n` systems.
 pub struct Lu {
     n: usize,
+    kind: LuKind,
     use_faer: bool,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     buf: MemBuffer,
-    /// The plain LU's copy of the matrix, column-major.
+    /// The plain LU's copy of the matrix (or of one block), column-major.
     w: Vec<f64>,
+    /// Block search: union-find parents, the unknowns grouped by block, block starts, and the
+    /// right-hand side of one block.
+    parent: Vec<usize>,
+    order: Vec<usize>,
+    start: Vec<usize>,
+    sub_b: Vec<f64>,
 }
 
 impl std::fmt::Debug for Lu {
@@ -58,15 +71,204 @@ impl Lu {
         ]);
         Lu {
             n,
+            kind,
             use_faer,
             perm: vec![0; n],
             perm_inv: vec![0; n],
             buf: MemBuffer::new(req),
-            w: if use_faer {
-                Vec::new()
-            } else {
-                vec![0.0; n * n]
-            },
+            w: vec![0.0; n * n],
+            parent: vec![0; n],
+            order: vec![0; n],
+            start: vec![0; n + 1],
+            sub_b: vec![0.0; n],
+        }
+    }
+
+    /// Solves `a x = b` block by block, `b` overwritten by `x`; `a` is left as it is. The
+    /// blocks are the connected components of a's nonzero pattern (see the module doc). A block
+    /// whose right-hand side is zero gets the zero solution without being factored, so its
+    /// singularity goes unnoticed (for a Newton step that is the minimum-norm choice; Hill's
+    /// stability sees the block's modes). Returns false when a factored block is singular or
+    /// the solution is not finite. Allocates nothing.
+    ///
+    /// `blocks`, when given, labels each unknown with its block (any labels below n; unknowns
+    /// with equal labels form one block) and the matrix is not searched: the caller knows the
+    /// structure (the harmonic-balance system knows which DOFs its terms couple, see
+    /// `HbSystem::dof_blocks`). Entries outside the given blocks are ignored.
+    pub fn solve_blocks_in_place(
+        &mut self,
+        a: MatRef<'_, f64>,
+        b: &mut [f64],
+        blocks: Option<&[usize]>,
+    ) -> bool {
+        let n = self.n;
+        debug_assert_eq!(a.nrows(), n);
+        if let Some(labels) = blocks {
+            debug_assert!(labels.len() == n && labels.iter().all(|&l| l < n));
+            self.parent.copy_from_slice(labels);
+            return self.solve_labelled(a, b);
+        }
+        self.find_blocks(a);
+        self.solve_labelled(a, b)
+    }
+
+    /// Labels every unknown with the smallest unknown of its block (in `parent`): union-find
+    /// over the nonzeros of `a`.
+    fn find_blocks(&mut self, a: MatRef<'_, f64>) {
+        let n = self.n;
+        let parent = &mut self.parent;
+        for (i, p) in parent.iter_mut().enumerate() {
+            *p = i;
+        }
+        fn root(parent: &mut [usize], mut i: usize) -> usize {
+            while parent[i] != i {
+                parent[i] = parent[parent[i]];
+                i = parent[i];
+            }
+            i
+        }
+        let link = |parent: &mut [usize], i: usize, rj: usize| -> usize {
+            let ri = root(parent, i);
+            if ri != rj {
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+            ri.min(rj)
+        };
+        for j in 0..n {
+            let mut rj = root(parent, j);
+            match a.col(j).try_as_col_major() {
+                Some(c) => {
+                    // Eight rows at a time: the OR of the bit patterns without the sign bit
+                    // is zero when all eight are +-0 (vectorized integer ORs); the matrices
+                    // here are mostly zeros.
+                    for (chunk, vals) in c.as_slice().chunks(8).enumerate() {
+                        if vals.iter().fold(0u64, |m, v| m | (v.to_bits() << 1)) == 0 {
+                            continue;
+                        }
+                        for (k, &v) in vals.iter().enumerate() {
+                            let i = chunk * 8 + k;
+                            if v != 0.0 && parent[i] != rj {
+                                rj = link(parent, i, rj);
+                            }
+                        }
+                    }
+                }
+                None => {
+                    for i in 0..n {
+                        if a[(i, j)] != 0.0 && parent[i] != rj {
+                            rj = link(parent, i, rj);
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..n {
+            parent[i] = root(parent, i);
+        }
+    }
+
+    /// Solves block by block with the block labels in `parent`.
+    fn solve_labelled(&mut self, a: MatRef<'_, f64>, b: &mut [f64]) -> bool {
+        let n = self.n;
+        let parent = &self.parent;
+        // Group the unknowns by label (ascending within a block): counting sort.
+        self.start.fill(0);
+        for &r in parent.iter() {
+            self.start[r + 1] += 1;
+        }
+        if self.start.iter().any(|&c| c == n) {
+            // One block: the whole system.
+            return self.solve_block(a, None, b);
+        }
+        for r in 0..n {
+            self.start[r + 1] += self.start[r];
+        }
+        {
+            // order[start[r]..start[r + 1]]: the unknowns of the block with root r.
+            let (order, start) = (&mut self.order, &mut self.start);
+            for i in 0..n {
+                let r = parent[i];
+                order[start[r]] = i;
+                start[r] += 1;
+            }
+            // start[r] is now the end of block r; shift back to starts.
+            for r in (1..=n).rev() {
+                start[r] = start[r - 1];
+            }
+            start[0] = 0;
+        }
+        let mut ok = true;
+        for r in 0..n {
+            let (lo, hi) = (self.start[r], self.start[r + 1]);
+            if lo == hi || self.order[lo..hi].iter().all(|&i| b[i] == 0.0) {
+                continue;
+            }
+            let nb = hi - lo;
+            for (k, &i) in self.order[lo..hi].iter().enumerate() {
+                self.sub_b[k] = b[i];
+            }
+            let mut sub = std::mem::take(&mut self.sub_b);
+            ok &= self.solve_block(a, Some((lo, nb)), &mut sub[..nb]);
+            for (k, &i) in self.order[lo..hi].iter().enumerate() {
+                b[i] = sub[k];
+            }
+            self.sub_b = sub;
+        }
+        ok && b.iter().all(|v| v.is_finite())
+    }
+
+    /// LU-solves the block `order[lo..lo + nb]` of `a` (all of `a` when `block` is `None`),
+    /// gathered into `w`, with right-hand side `b` (overwritten by the solution).
+    fn solve_block(
+        &mut self,
+        a: MatRef<'_, f64>,
+        block: Option<(usize, usize)>,
+        b: &mut [f64],
+    ) -> bool {
+        let nb = block.map_or(self.n, |(_, nb)| nb);
+        let w = &mut self.w[..nb * nb];
+        match block {
+            None => {
+                for j in 0..nb {
+                    let cj = &mut w[j * nb..(j + 1) * nb];
+                    match a.col(j).try_as_col_major() {
+                        Some(c) => cj.copy_from_slice(c.as_slice()),
+                        None => cj.iter_mut().enumerate().for_each(|(i, v)| *v = a[(i, j)]),
+                    }
+                }
+            }
+            Some((lo, _)) => {
+                let idx = &self.order[lo..lo + nb];
+                for (jj, &j) in idx.iter().enumerate() {
+                    let col = a.col(j);
+                    for (ii, &i) in idx.iter().enumerate() {
+                        w[jj * nb + ii] = col[i];
+                    }
+                }
+            }
+        }
+        let faer_block = match self.kind {
+            LuKind::Auto => nb >= FAER_THRESHOLD,
+            LuKind::Plain => false,
+            LuKind::Faer => true,
+        };
+        if faer_block {
+            let mut m = faer::MatMut::from_column_major_slice_mut(w, nb, nb);
+            let stack = MemStack::new(&mut self.buf);
+            let (_, perm) = factor::lu_in_place(
+                m.rb_mut(),
+                &mut self.perm[..nb],
+                &mut self.perm_inv[..nb],
+                Par::Seq,
+                stack,
+                Default::default(),
+            );
+            let rhs = faer::MatMut::from_column_major_slice_mut(b, nb, 1);
+            let stack = MemStack::new(&mut self.buf);
+            solve::solve_in_place(m.rb(), m.rb(), perm, rhs, Par::Seq, stack);
+            b.iter().all(|v| v.is_finite())
+        } else {
+            plain_lu_solve(w, nb, b)
         }
     }
 
@@ -99,58 +301,65 @@ impl Lu {
                     None => cj.iter_mut().enumerate().for_each(|(i, v)| *v = a[(i, j)]),
                 }
             }
-            for k in 0..n {
-                let mut p = k;
-                let mut best = w[k * n + k].abs();
-                for i in k + 1..n {
-                    if w[k * n + i].abs() > best {
-                        best = w[k * n + i].abs();
-                        p = i;
-                    }
-                }
-                if best == 0.0 || !best.is_finite() {
-                    return false;
-                }
-                if p != k {
-                    for j in 0..n {
-                        w.swap(j * n + k, j * n + p);
-                    }
-                    b.swap(k, p);
-                }
-                let (left, right) = w.split_at_mut((k + 1) * n);
-                let colk = &mut left[k * n..];
-                let inv = 1.0 / colk[k];
-                for v in &mut colk[k + 1..] {
-                    *v *= inv;
-                }
-                let colk = &colk[k + 1..];
-                for col in right.chunks_exact_mut(n) {
-                    let akj = col[k];
-                    if akj != 0.0 {
-                        for (v, l) in col[k + 1..].iter_mut().zip(colk) {
-                            *v -= l * akj;
-                        }
-                    }
-                }
-            }
-            for k in 0..n {
-                let bk = b[k];
-                let colk = &w[k * n..(k + 1) * n];
-                for i in k + 1..n {
-                    b[i] -= colk[i] * bk;
-                }
-            }
-            for k in (0..n).rev() {
-                let colk = &w[k * n..(k + 1) * n];
-                b[k] /= colk[k];
-                let bk = b[k];
-                for i in 0..k {
-                    b[i] -= colk[i] * bk;
-                }
-            }
+            return plain_lu_solve(w, n, b);
         }
         b.iter().all(|v| v.is_finite())
     }
+}
+
+/// Factors the `n x n` column-major `w` in place (partial pivoting) and solves `w x = b`, `b`
+/// overwritten by `x`; false on a zero pivot or a non-finite solution.
+fn plain_lu_solve(w: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    for k in 0..n {
+        let mut p = k;
+        let mut best = w[k * n + k].abs();
+        for i in k + 1..n {
+            if w[k * n + i].abs() > best {
+                best = w[k * n + i].abs();
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != k {
+            for j in 0..n {
+                w.swap(j * n + k, j * n + p);
+            }
+            b.swap(k, p);
+        }
+        let (left, right) = w.split_at_mut((k + 1) * n);
+        let colk = &mut left[k * n..];
+        let inv = 1.0 / colk[k];
+        for v in &mut colk[k + 1..] {
+            *v *= inv;
+        }
+        let colk = &colk[k + 1..];
+        for col in right.chunks_exact_mut(n) {
+            let akj = col[k];
+            if akj != 0.0 {
+                for (v, l) in col[k + 1..].iter_mut().zip(colk) {
+                    *v -= l * akj;
+                }
+            }
+        }
+    }
+    for k in 0..n {
+        let bk = b[k];
+        let colk = &w[k * n..(k + 1) * n];
+        for i in k + 1..n {
+            b[i] -= colk[i] * bk;
+        }
+    }
+    for k in (0..n).rev() {
+        let colk = &w[k * n..(k + 1) * n];
+        b[k] /= colk[k];
+        let bk = b[k];
+        for i in 0..k {
+            b[i] -= colk[i] * bk;
+        }
+    }
+    b.iter().all(|v| v.is_finite())
 }
 
 /// A random well-conditioned test matrix (diagonally dominant), seeded.
@@ -197,6 +406,53 @@ mod tests {
         }
         let mut lu = Lu::new(2, LuKind::Plain);
         assert!(!lu.solve_in_place(Mat::<f64>::zeros(2, 2).as_mut(), &mut [1.0, 1.0]));
+    }
+
+    /// Three uncoupled blocks, interleaved (unknowns 0, 3, 6, ... in one, 1, 4, ... in the
+    /// next): the block solve equals the dense solve; with a zero right-hand side on one block
+    /// that block's solution is zero even when the block is singular; a singular block with a
+    /// nonzero right-hand side is reported.
+    #[test]
+    fn block_solve_equals_dense_solve() {
+        let n = 30;
+        let full = test_matrix(n, 11);
+        let a0 = Mat::from_fn(n, n, |i, j| if i % 3 == j % 3 { full[(i, j)] } else { 0.0 });
+        let b0: Vec<f64> = (0..n).map(|i| (0.7 * i as f64).cos()).collect();
+        for kind in [LuKind::Plain, LuKind::Faer] {
+            let mut lu = Lu::new(n, kind);
+            let (mut b, mut bd) = (b0.clone(), b0.clone());
+            assert!(lu.solve_blocks_in_place(a0.as_ref(), &mut b, None));
+            assert!(Lu::new(n, kind).solve_in_place(a0.clone().as_mut(), &mut bd));
+            let err = b
+                .iter()
+                .zip(&bd)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-13, "{kind:?}: {err}");
+            // The same blocks given as labels, without the search.
+            let labels: Vec<usize> = (0..n).map(|i| (i % 3) * 7).collect();
+            let mut bl = b0.clone();
+            assert!(lu.solve_blocks_in_place(a0.as_ref(), &mut bl, Some(&labels)));
+            assert_eq!(bl, b);
+            // Block 1 (unknowns 1, 4, ...) singular, with a zero right-hand side.
+            let mut a1 = a0.clone();
+            for j in (1..n).step_by(3) {
+                a1[(1, j)] = 0.0;
+            }
+            let mut b1 = b0.clone();
+            (1..n).step_by(3).for_each(|i| b1[i] = 0.0);
+            assert!(lu.solve_blocks_in_place(a1.as_ref(), &mut b1, None));
+            assert!((1..n).step_by(3).all(|i| b1[i] == 0.0));
+            assert!((0..n).step_by(3).all(|i| (b1[i] - bd[i]).abs() < 1e-13));
+            b1[4] = 1.0;
+            assert!(!lu.solve_blocks_in_place(a1.as_ref(), &mut b1, None));
+        }
+        // One block: the dense path.
+        let mut lu = Lu::new(n, LuKind::Auto);
+        let (mut b, mut bd) = (b0.clone(), b0.clone());
+        assert!(lu.solve_blocks_in_place(full.as_ref(), &mut b, None));
+        assert!(lu.solve_in_place(full.clone().as_mut(), &mut bd));
+        assert_eq!(b, bd);
     }
 
     /// Times both LUs at HB sizes n (2H + 1) for n = 5; prints the crossover.

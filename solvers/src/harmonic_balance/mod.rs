@@ -557,26 +557,45 @@ fn max_magnitude(samples: usize, cs: &[&[f64]], table: &[(f64, f64)]) -> f64 {
 }
 
 /// Amplitudes of a solution (see [`HbPoint`]).
+/// The phases at which [`make_point`] searches the amplitudes: `(cos k theta_j, sin k theta_j)`
+/// for k = 1..H at `samples` phases (`16 H + 1`, at least 64); built once per run.
+struct PhaseTable {
+    harmonics: usize,
+    samples: usize,
+    table: Vec<(f64, f64)>,
+}
+
+impl PhaseTable {
+    fn new(h: usize) -> Self {
+        let ns = (16 * h + 1).max(64);
+        let base: Vec<(f64, f64)> = (0..ns)
+            .map(|r| {
+                let (s, c) = (2.0 * std::f64::consts::PI * r as f64 / ns as f64).sin_cos();
+                (c, s)
+            })
+            .collect();
+        let table = (0..ns * h)
+            .map(|i| base[((i % h + 1) * (i / h)) % ns])
+            .collect();
+        PhaseTable {
+            harmonics: h,
+            samples: ns,
+            table,
+        }
+    }
+}
+
 fn make_point(
     n: usize,
-    h: usize,
+    phases: &PhaseTable,
     orbit: &[OrbitPoint],
     parameter: f64,
     fundamental: f64,
     x: Vec<f64>,
     iterations: usize,
 ) -> HbPoint {
-    let ns = (16 * h + 1).max(64);
+    let (h, ns, table) = (phases.harmonics, phases.samples, &phases.table);
     let nb = 2 * h + 1;
-    let base: Vec<(f64, f64)> = (0..ns)
-        .map(|r| {
-            let (s, c) = (2.0 * std::f64::consts::PI * r as f64 / ns as f64).sin_cos();
-            (c, s)
-        })
-        .collect();
-    let table: Vec<(f64, f64)> = (0..ns * h)
-        .map(|i| base[((i % h + 1) * (i / h)) % ns])
-        .collect();
     let dof_series = |i: usize| (0..nb).map(|b| x[b * n + i]).collect::<Vec<f64>>();
     let dot = |row: &[f64], b: usize| {
         row.iter()
@@ -585,14 +604,14 @@ fn make_point(
             .sum::<f64>()
     };
     let dof_amplitude = (0..n)
-        .map(|i| max_magnitude(ns, &[&dof_series(i)], &table))
+        .map(|i| max_magnitude(ns, &[&dof_series(i)], table))
         .collect();
     let orbit_amplitude = orbit
         .iter()
         .map(|p| {
             let cx: Vec<f64> = (0..nb).map(|b| dot(&p.x_row, b)).collect();
             let cy: Vec<f64> = (0..nb).map(|b| dot(&p.y_row, b)).collect();
-            max_magnitude(ns, &[&cx, &cy], &table)
+            max_magnitude(ns, &[&cx, &cy], table)
         })
         .collect();
     let harmonic_amplitude = (0..n)
@@ -762,7 +781,7 @@ pub fn solve_from(
     out.parameter = None;
     let mut p = make_point(
         model.ndof(),
-        params.harmonics,
+        &PhaseTable::new(params.harmonics),
         &model.orbit_points(),
         model.speed(),
         f.omega,
@@ -857,10 +876,11 @@ pub fn run(
     out.complete = branch.complete;
     out.notes = branch.notes;
     let orbit = m0.orbit_points();
+    let phases = PhaseTable::new(params.harmonics);
     for bp in branch.points {
         let mut pt = make_point(
             m0.ndof(),
-            params.harmonics,
+            &phases,
             &orbit,
             bp.parameter,
             bp.fundamental,

@@ -42,6 +42,8 @@ pub struct Newton {
     r: Vec<f64>,
     jac: Mat<f64>,
     lu: Lu,
+    /// The uncoupled blocks of the Jacobian ([`HbSystem::dof_blocks`]).
+    labels: Vec<usize>,
 }
 
 impl Newton {
@@ -50,6 +52,7 @@ impl Newton {
             r: vec![0.0; nd],
             jac: Mat::zeros(nd, nd),
             lu: Lu::new(nd, lu),
+            labels: vec![0; nd],
         }
     }
 
@@ -83,7 +86,11 @@ impl Newton {
             if it == params.max_iterations {
                 break;
             }
-            if !self.lu.solve_in_place(self.jac.as_mut(), &mut self.r) {
+            sys.dof_blocks(&mut self.labels);
+            if !self
+                .lu
+                .solve_blocks_in_place(self.jac.as_ref(), &mut self.r, Some(&self.labels))
+            {
                 return Err(Error::numerical(
                     context,
                     format!(
