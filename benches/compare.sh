@@ -19,6 +19,7 @@ RAYON_NUM_THREADS=1 cargo bench -q -p whirl-benches --bench linear -- --noplot -
 cargo bench -q -p whirl-benches --bench linear -- --noplot
 cargo bench -q -p whirl-benches --bench time_domain -- --noplot
 if [ "${1:-}" = "--hb" ]; then
+  RAYON_NUM_THREADS=1 cargo bench -q -p whirl-benches --bench hb_fold -- --noplot --save-baseline threads1 lateral_curves
   cargo bench -q -p whirl-benches --bench hb_fold -- --noplot | tee "$TARGET/hb_fold.log"
   grep -o 'hb_fold: [0-9]* curve points; time-marching every [0-9]*th: [0-9]* points' "$TARGET/hb_fold.log" \
     | sed -E 's/hb_fold: ([0-9]+) curve points; time-marching every ([0-9]+)th: ([0-9]+) points/{"points": \1, "stride": \2, "marched": \3}/' \

@@ -259,6 +259,61 @@ fn harmonic_balance_single_point_and_continuation() {
     assert!(a["turning_points"].is_array() && a["stable_points"].is_number());
 }
 
+/// `speeds_rpm`: points at each speed become one curve over the speeds; a continuation at each
+/// speed gets a leading `speed_rpm` column and a summary entry per speed.
+#[test]
+fn harmonic_balance_at_several_speeds() {
+    let t = edit(
+        &example_text("hb_fig14_cubic.toml"),
+        "harmonics = 11",
+        "harmonics = 3\nspeeds_rpm = [800.0, 900.0, 1000.0]",
+    );
+    let (dir, out) = run_config("run", &t);
+    ok(&out);
+    let o = dir.path().join("out");
+    assert_eq!(header(&o.join("hb_fig14.csv"))[0], "speed_rpm");
+    let rows = std::fs::read_to_string(o.join("hb_fig14.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 4, "{rows}");
+    let first: f64 = rows
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(first, 800.0, "{rows}");
+    assert_eq!(summary(dir.path())["analyses"]["hb_fig14"]["points"], 3);
+
+    let t = edit(
+        &example_text("hb_speeds.toml"),
+        "start = 10.0, stop = 40.0",
+        "start = 28.0, stop = 31.0",
+    );
+    let t = edit(&t, "stability = true", "stability = false");
+    let t = edit(&t, "[0.0, 1500.0, 3000.0]", "[0.0, 3000.0]");
+    let (dir, out) = run_config("run", &t);
+    let text = ok(&out);
+    assert!(text.contains("3000 rpm: "), "{text}");
+    let o = dir.path().join("out");
+    let h = header(&o.join("hb_speeds.csv"));
+    assert_eq!(&h[..2], ["speed_rpm", "frequency_hz"], "{h:?}");
+    assert_eq!(header(&o.join("hb_speeds_harmonics.csv"))[0], "speed_rpm");
+    assert!(o.join("hb_speeds.png").is_file());
+    let a = &summary(dir.path())["analyses"]["hb_speeds"];
+    let speeds = a["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), 2, "{a}");
+    assert_eq!(speeds[1]["speed_rpm"], 3000.0);
+    assert!(speeds[1]["points"].as_u64().unwrap() >= 3, "{a}");
+
+    expect_error(
+        "run",
+        &edit(&t, "[0.0, 3000.0]", "[0.0, -5.0]"),
+        &["analyses[0].speeds_rpm", ">= 0"],
+    );
+}
+
 #[test]
 fn harmonic_balance_bad_input() {
     let t = example_text("hb_linear.toml");

@@ -1,5 +1,6 @@
 //! The fold curve of `validation/tests/hb_fold.rs` by harmonic-balance continuation (H = 5,
-//! 25 -> 40 Hz, with and without Hill stability), and one Fig. 14 point (H = 11).
+//! 25 -> 40 Hz, with and without Hill stability), the lateral curves of
+//! `examples/hb_speeds.toml` at four speeds in parallel, and one Fig. 14 point (H = 11).
 //!
 //! Against time-marching: DOPRI5 (rtol 1e-9, atol 1e-12) from rest to steady state
 //! ([`whirl_benches::FOLD_STEADY_STATE_T`] = 15 s) at the frequencies of the HB curve's points.
@@ -9,8 +10,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use whirl_core::ModelConfig;
-use whirl_solvers::harmonic_balance::{run, solve, HarmonicBalanceParams};
-use whirl_validation::hb_cases::{fig14_rotor, fold_config, fold_params, fold_rotor};
+use whirl_solvers::harmonic_balance::{run, run_speeds, solve, HarmonicBalanceParams};
+use whirl_validation::hb_cases::{
+    fig14_rotor, fold_config, fold_params, fold_rotor, lateral_speeds_case,
+};
 
 /// Every this many points of the HB curve is time-marched.
 pub const FOLD_MARCH_STRIDE: usize = 20;
@@ -52,6 +55,12 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    // Curves at four speeds in parallel (`speeds_rpm`); compare.sh also runs this group with
+    // RAYON_NUM_THREADS=1 for the speed-up.
+    let (lm, lc, lp) = lateral_speeds_case(&[0.0, 1000.0, 2000.0, 3000.0], false).unwrap();
+    g.bench_function("lateral_curves_4_speeds", |b| {
+        b.iter(|| run_speeds(lm.as_ref(), Some(&lc), &lp, &|| {}).unwrap())
+    });
     let m14 = fig14_rotor().unwrap();
     let p14 = HarmonicBalanceParams {
         stability: false,

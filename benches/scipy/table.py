@@ -90,3 +90,10 @@ if hb and fold:
         print(f"HB fold curve ({fold['points']} points, H = 5): {fmt_t(hb)}; time-marching "
               f"{fold['marched']} of them: {fmt_t(tm)}, scaled to all {fold['points']}: {fmt_t(full)}; "
               f"ratio {full / hb:.0f}x")
+
+lat, lat1 = crit("hb_fold/lateral_curves_4_speeds"), crit("hb_fold/lateral_curves_4_speeds", "threads1")
+if lat:
+    print(f"HB lateral curves at 4 speeds (speeds_rpm, examples/hb_speeds.toml without stability): "
+          f"{fmt_t(lat)} all threads, {fmt_t(lat1)} one thread"
+          + (f", speed-up {lat1 / lat:.2f}x" if lat1 else ""))
+

@@ -29,6 +29,7 @@
 //! speed by `w_z`. Base yaw enters only through the translational terms above.
 
 use crate::bearing::Coefficients;
+use faer::reborrow::ReborrowMut;
 use faer::MatMut;
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
@@ -177,9 +178,14 @@ fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
 }
 
 fn write(m: &Mat5, mut out: MatMut<'_, f64>) {
-    for i in 0..NDOF {
-        for j in 0..NDOF {
-            out[(i, j)] = m[i][j];
+    for j in 0..NDOF {
+        match out.rb_mut().col_mut(j).try_as_col_major_mut() {
+            Some(col) => {
+                for (i, v) in col.as_slice_mut().iter_mut().enumerate() {
+                    *v = m[i][j];
+                }
+            }
+            None => (0..NDOF).for_each(|i| out[(i, j)] = m[i][j]),
         }
     }
 }
@@ -696,7 +702,10 @@ impl Model for RigidRotor {
             b.law
                 .nonlinear_jacobian(&b.deflection(q), &b.deflection(qd), &mut a, &mut ad);
             b.add_congruence(&a, &mut jq);
-            b.add_congruence(&ad, &mut jqd);
+            // Most laws have no velocity-dependent nonlinear part.
+            if ad.iter().flatten().any(|v| *v != 0.0) {
+                b.add_congruence(&ad, &mut jqd);
+            }
         }
         write(&jq, d_q);
         write(&jqd, d_qd);

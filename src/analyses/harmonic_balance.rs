@@ -14,11 +14,13 @@
 use super::{named_params_serde, AnalysisOutput, Context};
 use crate::config::Config;
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
+use crate::progress::Progress;
 use serde_json::json;
 use std::f64::consts::PI;
+use std::sync::Mutex;
 use whirl_core::{Error, Model, Result};
 use whirl_solvers::harmonic_balance::{
-    run, ContinuationParameter, HarmonicBalanceParams, HbSolution,
+    run, run_speeds, ContinuationParameter, HarmonicBalanceParams, HbSolution,
 };
 
 /// The `[[analyses]]` table of `type = "harmonic_balance"`: `name` and the library's
@@ -73,13 +75,134 @@ impl super::Analysis for HarmonicBalance {
     }
 
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
-        let sol = run(model, None, &self.params)?;
-        self.output(model, &sol, ctx)
+        self.run_with(model, None, ctx)
     }
 
     fn run_in(&self, config: &Config, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
-        let sol = run(model, Some(config.model.as_ref()), &self.params)?;
-        self.output(model, &sol, ctx)
+        self.run_with(model, Some(config.model.as_ref()), ctx)
+    }
+}
+
+impl HarmonicBalance {
+    fn run_with(
+        &self,
+        model: &dyn Model,
+        config: Option<&dyn whirl_core::ModelConfig>,
+        ctx: &Context,
+    ) -> Result<AnalysisOutput> {
+        let Some(speeds) = &self.params.speeds_rpm else {
+            let sol = run(model, config, &self.params)?;
+            return self.output(model, &sol, ctx);
+        };
+        // One speed per task, in parallel; the bar counts finished speeds.
+        let bar = Mutex::new(Progress::new(speeds.len() as u64, &self.name, ctx.progress));
+        let sols = run_speeds(model, config, &self.params, &|| {
+            if let Ok(mut b) = bar.lock() {
+                b.inc(1);
+            }
+        })?;
+        if let Ok(b) = bar.into_inner() {
+            b.finish();
+        }
+        if self.params.continuation.is_none() {
+            // A point per speed: one curve over the speeds.
+            let mut all = sols[0].clone();
+            all.parameter = Some(ContinuationParameter::Speed);
+            all.points = sols.iter().flat_map(|s| s.points.clone()).collect();
+            all.notes = sols.iter().flat_map(|s| s.notes.clone()).collect();
+            all.notes.dedup();
+            return self.output(model, &all, ctx);
+        }
+        self.family_output(&sols, speeds, ctx)
+    }
+
+    /// A continuation per speed: the CSVs with a leading `speed_rpm` column, a summary entry
+    /// and a report line per speed, one figure with a curve per speed.
+    fn family_output(
+        &self,
+        sols: &[HbSolution],
+        speeds: &[f64],
+        ctx: &Context,
+    ) -> Result<AnalysisOutput> {
+        let mut out = AnalysisOutput::default();
+        for (file, table) in [
+            (
+                "",
+                HbSolution::csv as fn(&HbSolution) -> whirl_solvers::harmonic_balance::Csv,
+            ),
+            ("_harmonics", HbSolution::harmonics_csv),
+        ] {
+            let mut text = String::new();
+            for (k, (sol, rpm)) in sols.iter().zip(speeds).enumerate() {
+                let t = table(sol);
+                if k == 0 {
+                    text.push_str(&format!("speed_rpm,{}\n", t.header.join(",")));
+                }
+                for r in &t.rows {
+                    // The number format of the library's tables.
+                    text.push_str(&format!("{rpm:.12e},{}\n", r.join(",")));
+                }
+            }
+            out.file(format!("{}{file}.csv", self.name), text.into_bytes());
+        }
+        let mut per_speed = Vec::new();
+        for (sol, rpm) in sols.iter().zip(speeds) {
+            let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
+            let turning: Vec<f64> = sol
+                .turning_points
+                .iter()
+                .filter_map(|&i| sol.points.get(i))
+                .map(|q| p.to_user(q.parameter))
+                .collect();
+            let unstable = sol
+                .points
+                .iter()
+                .filter(|q| q.stable == Some(false))
+                .count();
+            per_speed.push(json!({
+                "speed_rpm": rpm,
+                "points": sol.points.len(),
+                "unstable_points": unstable,
+                "turning_points": turning,
+                "complete": sol.complete,
+            }));
+            out.report.push(format!(
+                "{rpm} rpm: {} points ({unstable} unstable), turning points at {}{}",
+                sol.points.len(),
+                if turning.is_empty() {
+                    "none".to_string()
+                } else {
+                    turning
+                        .iter()
+                        .map(|v| format!("{v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                },
+                if sol.complete {
+                    ""
+                } else {
+                    " (incomplete: max_points reached)"
+                }
+            ));
+            for n in &sol.notes {
+                if !out.notes.contains(n) {
+                    out.notes.push(n.clone());
+                }
+            }
+        }
+        let s = &mut out.summary;
+        let first = &sols[0];
+        s.insert(
+            "parameter".into(),
+            json!(first.parameter.map(|p| p.column())),
+        );
+        s.insert("harmonics".into(), json!(first.harmonics));
+        s.insert("samples".into(), json!(first.samples));
+        s.insert("speeds".into(), json!(per_speed));
+        if ctx.plots {
+            out.plot(&self.name, &family_figure(&self.name, sols, speeds))?;
+        }
+        Ok(out)
     }
 }
 
@@ -227,9 +350,22 @@ fn curve_panel(
     sol: &HbSolution,
     curves: &[(String, Vec<f64>)],
 ) -> Panel {
-    let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
     let mut panel = Panel::new(title, x_label, y_label);
     panel.legend = Legend::Outside;
+    add_curves(&mut panel, sol, curves, 0, true);
+    panel
+}
+
+/// Adds `curves` of `sol` to `panel` in the colours from `first_color` on (unstable parts
+/// dashed, turning points marked; their legend entries only with `legend_styles`).
+fn add_curves(
+    panel: &mut Panel,
+    sol: &HbSolution,
+    curves: &[(String, Vec<f64>)],
+    first_color: usize,
+    legend_styles: bool,
+) {
+    let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
     let stable: Vec<Option<bool>> = sol.points.iter().map(|q| q.stable).collect();
     let runs = stability_runs(&stable);
     for (k, (label, values)) in curves.iter().enumerate() {
@@ -243,7 +379,7 @@ fn curve_panel(
             let s = Series::line(
                 (r == 0).then(|| label.clone()),
                 xy[a..=b].to_vec(),
-                plot::color(k),
+                plot::color(first_color + k),
             );
             panel.series.push(if st { s } else { s.dashed() });
         }
@@ -254,7 +390,7 @@ fn curve_panel(
             .collect();
         if !folds.is_empty() {
             let mut s = Series::scatter(
-                (k == 0).then(|| "turning point".to_string()),
+                (k == 0 && legend_styles).then(|| "turning point".to_string()),
                 folds,
                 plotters::style::BLACK,
                 Marker::Triangle,
@@ -263,7 +399,7 @@ fn curve_panel(
             panel.series.push(s);
         }
     }
-    if stable.contains(&Some(false)) {
+    if legend_styles && stable.contains(&Some(false)) {
         // A legend entry for the dashed style.
         panel.series.push(
             Series::line(
@@ -274,7 +410,78 @@ fn curve_panel(
             .dashed(),
         );
     }
-    panel
+}
+
+/// A continuation per speed (`speeds_rpm`): the amplitude of the DOF that moves most against
+/// the parameter, a curve per speed, and the disk's A_max when it moves laterally.
+fn family_figure(name: &str, sols: &[HbSolution], speeds: &[f64]) -> Figure {
+    let first = &sols[0];
+    let p = first.parameter.unwrap_or(ContinuationParameter::Speed);
+    let x_label = match p {
+        ContinuationParameter::ExcitationFrequency => "excitation frequency (Hz)",
+        ContinuationParameter::Speed => "rotor speed (rpm)",
+    };
+    let n = first.dof_names.len();
+    let dof_top: Vec<f64> = (0..n)
+        .map(|i| {
+            sols.iter()
+                .flat_map(|s| s.points.iter().map(move |q| q.dof_amplitude[i]))
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let dof = (0..n)
+        .max_by(|&a, &b| dof_top[a].total_cmp(&dof_top[b]))
+        .unwrap_or(0);
+    let disk_top = sols
+        .iter()
+        .flat_map(|s| {
+            s.points
+                .iter()
+                .map(|q| q.orbit_amplitude.first().copied().unwrap_or(0.0))
+        })
+        .fold(0.0, f64::max);
+    let title = |what: &str| {
+        format!(
+            "Harmonic balance \"{name}\" (H = {}) at {} speeds: {what}; solid stable, dashed unstable",
+            first.harmonics,
+            speeds.len()
+        )
+    };
+    let mut panels = Vec::new();
+    let mut quantities: Vec<(
+        String,
+        &str,
+        Box<dyn Fn(&whirl_solvers::harmonic_balance::HbPoint) -> f64>,
+    )> = Vec::new();
+    if disk_top > 1e-6 * dof_top[dof].max(1e-300) && disk_top > 1e-9 {
+        quantities.push((
+            title("disk A_max"),
+            "A_max (µm)",
+            Box::new(|q| q.orbit_amplitude.first().copied().unwrap_or(0.0) * 1e6),
+        ));
+    }
+    let dof_name = first.dof_names.get(dof).cloned().unwrap_or_default();
+    quantities.push((
+        title(&format!("max |{dof_name}|")),
+        "max |q| (µm, µrad)",
+        Box::new(move |q| q.dof_amplitude[dof] * 1e6),
+    ));
+    for (t, y_label, get) in &quantities {
+        let mut panel = Panel::new(t.clone(), x_label, *y_label);
+        panel.legend = Legend::Outside;
+        for (k, (sol, rpm)) in sols.iter().zip(speeds).enumerate() {
+            let values = sol.points.iter().map(|q| get(q)).collect();
+            add_curves(
+                &mut panel,
+                sol,
+                &[(format!("{rpm} rpm"), values)],
+                k,
+                k == 0,
+            );
+        }
+        panels.push(panel);
+    }
+    Figure::column(None, panels, (1000, 500))
 }
 
 /// The response curve: A_max (µm) of the disk and each bearing against the parameter (left

@@ -123,3 +123,25 @@ pub fn linear_rotor(
 ) -> Result<Box<dyn Model>> {
     table1_rotor(rpm, zeta, excitations)
 }
+
+/// The lateral curves of `examples/hb_speeds.toml` (the fold case's rotor under base
+/// translation X, X0 = [`FOLD_X0`], 10 -> 40 Hz, H = 5) at `speeds_rpm`, without stability
+/// unless asked: the model, its config and the params (the benchmark of the parallel speeds).
+pub fn lateral_speeds_case(
+    speeds_rpm: &[f64],
+    stability: bool,
+) -> Result<(
+    Box<dyn Model>,
+    whirl_models::RigidRotorConfig,
+    whirl_solvers::harmonic_balance::HarmonicBalanceParams,
+)> {
+    let (c, _) = fold_config();
+    let model = c.build(&[base_hz(BaseDof::TranslationX, FOLD_X0, 10.0)])?;
+    let mut p = fold_params(stability);
+    if let Some(cont) = p.continuation.as_mut() {
+        cont.start = 10.0;
+        cont.stop = 40.0;
+    }
+    p.speeds_rpm = Some(speeds_rpm.to_vec());
+    Ok((model, c, p))
+}

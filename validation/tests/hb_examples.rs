@@ -1,9 +1,10 @@
 //! The `examples/hb_*.toml` configs parse (their `[model]`, `[[excitations]]` and the
-//! `harmonic_balance` params table) and run through the library.
+//! `harmonic_balance` params table) and run through the library (`run_speeds` for a list of
+//! speeds).
 
 use serde::Deserialize;
 use whirl_core::{Excitation, ModelConfig};
-use whirl_solvers::harmonic_balance::{run, HarmonicBalanceParams};
+use whirl_solvers::harmonic_balance::{run, run_speeds, HarmonicBalanceParams};
 
 #[derive(Deserialize)]
 struct Config {
@@ -51,17 +52,23 @@ fn examples_parse_and_run() {
         for (name, p) in analyses {
             p.validate().unwrap();
             let start = std::time::Instant::now();
-            let s = run(model.as_ref(), Some(c.model.as_ref()), &p)
-                .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
-            println!(
-                "{}: {name}: {} points, {} turning points, {:.3} s",
-                f.file_name().unwrap().to_string_lossy(),
-                s.points.len(),
-                s.turning_points.len(),
-                start.elapsed().as_secs_f64()
-            );
-            assert!(s.complete);
-            assert_eq!(s.csv().rows.len(), s.points.len());
+            let sols = if p.speeds_rpm.is_some() {
+                run_speeds(model.as_ref(), Some(c.model.as_ref()), &p, &|| {})
+            } else {
+                run(model.as_ref(), Some(c.model.as_ref()), &p).map(|s| vec![s])
+            }
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            for s in sols {
+                println!(
+                    "{}: {name}: {} points, {} turning points, {:.3} s",
+                    f.file_name().unwrap().to_string_lossy(),
+                    s.points.len(),
+                    s.turning_points.len(),
+                    start.elapsed().as_secs_f64()
+                );
+                assert!(s.complete);
+                assert_eq!(s.csv().rows.len(), s.points.len());
+            }
         }
     }
 }

@@ -207,6 +207,11 @@ pub struct HarmonicBalanceParams {
     /// A continuation; a single point at the model's own parameters when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuation: Option<ContinuationParams>,
+    /// Rotor speeds (rpm): the analysis (a point, or a continuation in an excitation
+    /// frequency) repeated at each, in parallel ([`run_speeds`]); the model's own speed when
+    /// absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speeds_rpm: Option<Vec<f64>>,
 }
 
 impl HarmonicBalanceParams {
@@ -221,6 +226,7 @@ impl HarmonicBalanceParams {
             newton_iterations: default_iterations(),
             stability: true,
             continuation: None,
+            speeds_rpm: None,
         }
     }
 
@@ -266,6 +272,28 @@ impl HarmonicBalanceParams {
         whirl_core::error::require_positive("newton_tolerance", self.newton_tolerance)?;
         if self.newton_iterations == 0 {
             return Err(Error::invalid("newton_iterations", "must be >= 1"));
+        }
+        if let Some(speeds) = &self.speeds_rpm {
+            if speeds.is_empty() {
+                return Err(Error::invalid("speeds_rpm", "give at least one speed"));
+            }
+            whirl_core::error::require_finite("speeds_rpm", speeds)?;
+            if let Some(v) = speeds.iter().find(|v| **v < 0.0) {
+                return Err(Error::invalid(
+                    "speeds_rpm",
+                    format!("{v} rpm: speeds are magnitudes (>= 0); the spin sense is the model's"),
+                ));
+            }
+            if self
+                .continuation
+                .as_ref()
+                .is_some_and(|c| c.parameter == ContinuationParameter::Speed)
+            {
+                return Err(Error::invalid(
+                    "speeds_rpm",
+                    "a continuation in the speed already covers the speeds: give one or the other",
+                ));
+            }
         }
         if let Some(c) = &self.continuation {
             let f = |s: &str| format!("continuation.{s}");
@@ -805,6 +833,12 @@ pub fn run(
     config: Option<&dyn ModelConfig>,
     params: &HarmonicBalanceParams,
 ) -> Result<HbSolution> {
+    if params.speeds_rpm.is_some() {
+        return Err(Error::invalid(
+            "speeds_rpm",
+            "a list of speeds gives one solution per speed: run it with run_speeds",
+        ));
+    }
     let Some(c) = &params.continuation else {
         return solve(model, params);
     };
@@ -896,4 +930,47 @@ pub fn run(
         out.points.push(pt);
     }
     Ok(out)
+}
+
+/// The analysis of `params` (a point, or a continuation in an excitation frequency) at each of
+/// `params.speeds_rpm`, the model moved there by [`Model::at_speed`] (unbalance and
+/// speed-locked excitations follow; the spin sense stays the model's). The speeds run in
+/// parallel (rayon), each on its own model and workspaces; `done` is called as each finishes
+/// (a progress bar). Solutions in the order of the speeds; a failure at one speed is the error,
+/// and says at which speed.
+pub fn run_speeds(
+    model: &dyn Model,
+    config: Option<&dyn ModelConfig>,
+    params: &HarmonicBalanceParams,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<HbSolution>> {
+    use rayon::prelude::*;
+    params.validate()?;
+    let Some(speeds) = params.speeds_rpm.as_deref() else {
+        return Err(Error::invalid("speeds_rpm", "no speeds given"));
+    };
+    let one = HarmonicBalanceParams {
+        speeds_rpm: None,
+        ..params.clone()
+    };
+    let sense = if model.speed() < 0.0 { -1.0 } else { 1.0 };
+    speeds
+        .par_iter()
+        .map(|&rpm| {
+            let m = model.at_speed(sense * units::rpm_to_rad_s(rpm));
+            let r = run(m.as_ref(), config, &one).map_err(|e| match e {
+                Error::Numerical { context, message } => Error::Numerical {
+                    context: format!("{context} at {rpm} rpm"),
+                    message,
+                },
+                Error::NotApplicable { analysis, message } => Error::NotApplicable {
+                    analysis,
+                    message: format!("at {rpm} rpm: {message}"),
+                },
+                other => other,
+            });
+            done();
+            r
+        })
+        .collect()
 }
