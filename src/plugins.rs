@@ -397,6 +397,13 @@ pub const PLUGINS: &[PluginDoc] = &[
             opt("continuation.max_step", "Hz or rpm", "10 step", "largest step"),
             opt("continuation.max_points", "-", "2000", "most points"),
             opt("continuation.corrector_iterations", "-", "10", "Newton iterations of one corrector before the step is halved"),
+            opt(
+                "speeds_rpm",
+                "rpm",
+                "the model's speed",
+                "a list of rotor speeds: the point, or the excitation-frequency continuation, at each, in parallel; \
+                 the tables get a leading speed_rpm column (points: one curve over the speeds), the plot a curve per speed",
+            ),
         ],
     },
     PluginDoc {

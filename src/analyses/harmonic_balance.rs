@@ -10,6 +10,12 @@
 //! raw Fourier coefficients), and the plot `<name>`: for a continuation the response curve
 //! (A_max of the disk and each bearing against the parameter, unstable parts dashed, turning
 //! points marked), for a single point the orbits over one period.
+//!
+//! With `speeds_rpm`, [`whirl_solvers::harmonic_balance::run_speeds`] repeats the analysis at
+//! each speed in parallel (a progress bar counts the speeds): points become one curve over the
+//! speeds (the single-point outputs with `speed_rpm` as the parameter); continuations keep a
+//! curve each, the CSVs get a leading `speed_rpm` column, `summary.json` a `speeds` list, and
+//! the plot a curve per speed.
 
 use super::{named_params_serde, AnalysisOutput, Context};
 use crate::config::Config;

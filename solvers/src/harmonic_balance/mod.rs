@@ -179,6 +179,7 @@ fn default_iterations() -> usize {
 /// harmonics = 5
 /// samples = 32                # optional; default the alias-free minimum
 /// continuation = { parameter = "excitation_frequency", excitation = 0, start = 25.0, stop = 40.0, step = 0.1 }
+/// # speeds_rpm = [0.0, 1500.0, 3000.0]   # the same at each speed, in parallel (run_speeds)
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
