@@ -255,6 +255,26 @@ pub const PLUGINS: &[PluginDoc] = &[
     },
     PluginDoc {
         kind: Kind::Solver,
+        type_name: "dop853",
+        summary: "Dormand-Prince 8(5,3) with the 5th/3rd-order error estimate and step control of Hairer's dop853.f \
+                  (the same step sequence; HNW I, II.10), 7th-order dense output (3 more evaluations for a step with \
+                  output inside it); stiffness is reported in the notes. All fields optional.",
+        fields: &[
+            opt("rtol", "-", "1e-6", "relative tolerance, > 0"),
+            opt("atol", "state units", "1e-12", "absolute tolerance (m, rad, m/s, rad/s), > 0"),
+            opt("h0", "s", "Hairer's heuristic", "initial step (0: the heuristic, as dop853.f)"),
+            opt("h_max", "s", "t_end - t0", "largest step"),
+            opt("h_min", "s", "0.0", "smallest step before the run fails (0: only the round-off limit)"),
+            opt("max_steps", "-", "1000000", "most steps (accepted and rejected) before the run fails"),
+            opt("safety", "-", "0.9", "safety factor of the step control"),
+            opt("fac_min", "-", "0.333", "smallest step ratio h_new / h (dop853.f's FAC1)"),
+            opt("fac_max", "-", "6.0", "largest step ratio h_new / h (dop853.f's FAC2)"),
+            opt("beta", "-", "0.0", "Lund-stabilization exponent"),
+            opt("stiffness_check", "-", "1000", "stiffness test every this many accepted steps (0 disables it)"),
+        ],
+    },
+    PluginDoc {
+        kind: Kind::Solver,
         type_name: "newmark",
         summary: "Newmark-beta on the second-order form (average acceleration by default), HHT-alpha as an option; \
                   Newton iterations with the model's Jacobians for nonlinear forces.",
@@ -685,7 +705,7 @@ mod tests {
         );
         use whirl_core::solver::TimeResponseParams;
         use whirl_solvers::harmonic_balance::{ContinuationParams, HarmonicBalanceParams};
-        use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
+        use whirl_solvers::{Dop853Params, Dopri5Params, NewmarkParams, Rk4Params};
         use whirl_validation::rapier::CrosscheckParams;
         assert_eq!(
             serde_fields::<Rk4Params>(""),
@@ -694,6 +714,10 @@ mod tests {
         assert_eq!(
             serde_fields::<Dopri5Params>(""),
             documented_fields("dopri5", None)
+        );
+        assert_eq!(
+            serde_fields::<Dop853Params>(""),
+            documented_fields("dop853", None)
         );
         assert_eq!(
             serde_fields::<NewmarkParams>(""),

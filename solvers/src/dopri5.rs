@@ -20,6 +20,7 @@
 //!
 //! Config: `solver = { type = "dopri5", rtol = 1.0e-9, atol = 1.0e-12 }` (all fields optional).
 
+use crate::hairer::{hinit, stage, StateBuf};
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_non_negative, require_positive};
 use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
@@ -187,22 +188,6 @@ impl Solver for Dopri5Params {
     }
 }
 
-/// A state-sized buffer: `[f64; N]` (sizes known at compile time) or `Vec<f64>`.
-trait StateBuf: AsRef<[f64]> + AsMut<[f64]> + 'static {
-    fn zeros(n: usize) -> Self;
-}
-impl StateBuf for Vec<f64> {
-    fn zeros(n: usize) -> Self {
-        vec![0.0; n]
-    }
-}
-impl<const N: usize> StateBuf for [f64; N] {
-    fn zeros(n: usize) -> Self {
-        debug_assert_eq!(n, N);
-        [0.0; N]
-    }
-}
-
 struct Dopri5Stepper<V: StateBuf> {
     p: Dopri5Params,
     t_end: f64,
@@ -290,46 +275,19 @@ impl<V: StateBuf> Dopri5Stepper<V> {
         Ok(Box::new(s))
     }
 
-    #[inline]
-    fn sk(&self, yi: f64) -> f64 {
-        self.p.atol + self.p.rtol * yi.abs()
-    }
-
-    /// Hairer's initial step: an explicit Euler step of size `0.01 |y| / |f|` estimates the
-    /// second derivative; then `h^5 max(|f|, |y''|) = 0.01`, at most 100 times the first guess.
+    /// Hairer's initial step ([`hinit`], order 5): one evaluation.
     fn hinit(&mut self, problem: &mut Problem<'_>) -> Result<f64> {
-        let (y, k1) = (self.y.as_ref(), self.k1.as_ref());
-        let n = y.len();
-        let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..n {
-            let sk = self.sk(y[i]);
-            dnf += (k1[i] / sk).powi(2);
-            dny += (y[i] / sk).powi(2);
-        }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-            1e-6
-        } else {
-            (dny / dnf).sqrt() * 0.01
-        };
-        h = h.min(self.h_max);
-        let y1 = self.y1.as_mut();
-        for i in 0..n {
-            y1[i] = y[i] + h * k1[i];
-        }
-        problem.rhs(self.t + h, self.y1.as_ref(), self.k2.as_mut())?;
-        let (y, k1, k2) = (self.y.as_ref(), self.k1.as_ref(), self.k2.as_ref());
-        let mut der2 = 0.0;
-        for i in 0..n {
-            der2 += ((k2[i] - k1[i]) / self.sk(y[i])).powi(2);
-        }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
-            (h * 1e-3).max(1e-6)
-        } else {
-            (0.01 / der12).powf(1.0 / 5.0)
-        };
-        Ok((100.0 * h).min(h1).min(self.h_max))
+        hinit(
+            problem,
+            self.t,
+            self.y.as_ref(),
+            self.k1.as_ref(),
+            self.y1.as_mut(),
+            self.k2.as_mut(),
+            (self.p.atol, self.p.rtol),
+            self.h_max,
+            5,
+        )
     }
 
     fn fail(&self, message: String) -> Error {
@@ -557,22 +515,6 @@ impl<V: StateBuf> Stepper for Dopri5Stepper<V> {
                 "dopri5: the problem seems to become stiff at t = {t:.6e} s (h lambda > 3.25 in 15 consecutive tests); an implicit solver (newmark) may be cheaper"
             ));
         }
-    }
-}
-
-/// `out = y + h (a_1 k_1 + ... + a_S k_S)`, summed in the order of `dopri5.f`. Inlined into
-/// the step, where fixed-size storage makes every length a constant: unrolled, no bounds
-/// checks, the sums in registers.
-#[inline(always)]
-fn stage<const S: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; S], k: [&[f64]; S]) {
-    let n = out.len();
-    let y = &y[..n];
-    for i in 0..n {
-        let mut s = a[0] * k[0][i];
-        for j in 1..S {
-            s += a[j] * k[j][i];
-        }
-        out[i] = y[i] + h * s;
     }
 }
 

@@ -5,7 +5,7 @@
 use whirl_core::solver::{integrate, Observer, Solver};
 use whirl_core::Error;
 use whirl_solvers::test_models::Oscillator;
-use whirl_solvers::{Dopri5Params, NewmarkParams, Rk4Params};
+use whirl_solvers::{Dop853Params, Dopri5Params, NewmarkParams, Rk4Params};
 
 const T: f64 = 2.0;
 
@@ -63,6 +63,20 @@ fn solvers() -> Vec<(
             vec![20, 40, 80, 160],
             Box::new(|h| {
                 Box::new(Dopri5Params {
+                    rtol: 1e3,
+                    atol: 1e3,
+                    h0: Some(h),
+                    h_max: Some(h),
+                    ..Default::default()
+                })
+            }),
+        ),
+        (
+            "dop853 (steps pinned by h0 = h_max = h, tolerances loose)",
+            8.0,
+            vec![10, 14, 20, 28],
+            Box::new(|h| {
+                Box::new(Dop853Params {
                     rtol: 1e3,
                     atol: 1e3,
                     h0: Some(h),
@@ -155,6 +169,103 @@ fn dopri5_tolerance_and_counts() {
     }
 }
 
+/// dop853 with tolerances: the error follows the tolerance and the counts are dop853.f's (2 to
+/// start, 11 per step and 1 more per accepted step; with output inside every step, 3 more per
+/// accepted step for the dense output).
+#[test]
+fn dop853_tolerance_and_counts() {
+    use whirl_core::solver::Sampler;
+    let m = oscillator();
+    for rtol in [1e-6, 1e-9, 1e-12] {
+        let s = Dop853Params {
+            rtol,
+            atol: rtol,
+            ..Default::default()
+        };
+        let e = final_error(&s);
+        let st = integrate(&s, &m, 0.0, &[1.0, 0.0], T, &mut []).unwrap();
+        println!("rtol {rtol}: error {e:e}, {st:?}");
+        assert!(e < 100.0 * rtol, "{e}");
+        let steps = st.accepted_steps + st.rejected_steps;
+        assert_eq!(st.rhs_evaluations, 2 + 11 * steps + st.accepted_steps);
+        // A grid finer than every step: dense output in each.
+        let mut grid = Sampler::uniform(0.0, T, 1e-3);
+        let sd = integrate(&s, &m, 0.0, &[1.0, 0.0], T, &mut [&mut grid]).unwrap();
+        assert!(sd.h_min_used > 2e-3, "{sd:?}");
+        assert_eq!(sd.accepted_steps, st.accepted_steps);
+        assert_eq!(
+            sd.rhs_evaluations,
+            st.rhs_evaluations + 3 * st.accepted_steps
+        );
+        // Output only from T/2 on: the dense stages only for the steps there.
+        let mut late = Sampler::uniform(T / 2.0, T, 1e-3);
+        let sl = integrate(&s, &m, 0.0, &[1.0, 0.0], T, &mut [&mut late]).unwrap();
+        assert!(sl.rhs_evaluations > st.rhs_evaluations);
+        assert!(sl.rhs_evaluations < sd.rhs_evaluations);
+        assert_eq!((sl.rhs_evaluations - st.rhs_evaluations) % 3, 0);
+    }
+}
+
+/// dop853's dense output is of order 7: over one step of size h from the exact state, the
+/// interpolant's error inside the step falls as h^8 (fitted slope within 0.3 of 8), while the
+/// step's end point, the 8th-order solution, falls as h^9.
+#[test]
+fn dop853_dense_output_is_of_order_7() {
+    use whirl_core::solver::Sampler;
+    let m = oscillator();
+    let hs = [0.2, 0.15, 0.1, 0.075];
+    let (mut inner, mut end) = (Vec::new(), Vec::new());
+    for h in hs {
+        let s = Dop853Params {
+            rtol: 1e3,
+            atol: 1e3,
+            h0: Some(h),
+            h_max: Some(h),
+            ..Default::default()
+        };
+        let thetas = [0.2, 0.5, 0.7, 0.9];
+        let mut grid = Sampler::new(thetas.iter().map(|th| th * h).collect());
+        let mut x_end = Vec::new();
+        struct Last<'a>(&'a mut Vec<f64>);
+        impl Observer for Last<'_> {
+            fn accepted(&mut self, _: f64, _: f64, x: &[f64]) {
+                self.0.clear();
+                self.0.extend_from_slice(x);
+            }
+        }
+        let st = integrate(
+            &s,
+            &m,
+            0.0,
+            &[1.0, 0.0],
+            h,
+            &mut [&mut grid, &mut Last(&mut x_end)],
+        )
+        .unwrap();
+        assert_eq!(st.accepted_steps, 1);
+        let err_at = |t: f64, x: &[f64]| {
+            let (q, v) = m.exact_damped(1.0, 0.0, t);
+            (x[0] - q)
+                .abs()
+                .max((x[1] - v).abs() / (2.0 * std::f64::consts::PI))
+        };
+        inner.push(
+            grid.times()
+                .iter()
+                .zip(&grid.states)
+                .map(|(t, x)| err_at(*t, x))
+                .fold(0.0, f64::max),
+        );
+        end.push(err_at(h, &x_end));
+    }
+    let (p_inner, p_end) = (slope(&hs, &inner), slope(&hs, &end));
+    println!(
+        "h = {hs:?}: dense-output errors {inner:?} (fitted order {p_inner:.3}), end-point errors {end:?} (fitted order {p_end:.3})"
+    );
+    assert!((p_inner - 8.0).abs() < 0.3, "dense output: {p_inner}");
+    assert!((p_end - 9.0).abs() < 0.3, "end point: {p_end}");
+}
+
 fn solver_err(e: Error) -> (String, f64, String) {
     match e {
         Error::Solver { solver, t, message } => (solver, t, message),
@@ -181,6 +292,62 @@ fn bad_parameters_name_the_field() {
                 ..Default::default()
             }),
             "solver.atol",
+        ),
+        (
+            Box::new(Dop853Params {
+                rtol: -1e-9,
+                ..Default::default()
+            }),
+            "solver.rtol",
+        ),
+        (
+            Box::new(Dop853Params {
+                atol: 0.0,
+                ..Default::default()
+            }),
+            "solver.atol",
+        ),
+        (
+            Box::new(Dop853Params {
+                h0: Some(-1e-3),
+                ..Default::default()
+            }),
+            "solver.h0",
+        ),
+        (
+            Box::new(Dop853Params {
+                max_steps: 0,
+                ..Default::default()
+            }),
+            "solver.max_steps",
+        ),
+        (
+            Box::new(Dop853Params {
+                safety: 1.0,
+                ..Default::default()
+            }),
+            "solver.safety",
+        ),
+        (
+            Box::new(Dop853Params {
+                fac_min: 0.0,
+                ..Default::default()
+            }),
+            "solver.fac_min",
+        ),
+        (
+            Box::new(Dop853Params {
+                fac_max: 0.5,
+                ..Default::default()
+            }),
+            "solver.fac_max",
+        ),
+        (
+            Box::new(Dop853Params {
+                beta: 0.3,
+                ..Default::default()
+            }),
+            "solver.beta",
         ),
         (
             Box::new(NewmarkParams {
@@ -236,6 +403,50 @@ fn failing_runs_name_solver_and_time() {
         solver_err(integrate(&floor, &stiff, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err());
     assert!(msg.contains("step size too small"), "{msg}");
 
+    // dop853: the same three failures (max_steps, h_min, and the non-finite error estimate of
+    // a right-hand side that overflows).
+    let few = Dop853Params {
+        max_steps: 10,
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    let (s, t, msg) =
+        solver_err(integrate(&few, &stiff, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err());
+    println!("dop853: {msg} at {t}");
+    assert_eq!(s, "dop853");
+    assert!(msg.contains("max_steps") && t > 0.0, "{msg}");
+    let floor = Dop853Params {
+        h_min: 1e-3,
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    let (s, t, msg) =
+        solver_err(integrate(&floor, &stiff, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err());
+    println!("dop853: {msg} at {t}");
+    assert_eq!(s, "dop853");
+    assert!(msg.contains("step size too small"), "{msg}");
+    let mut blow_up = Oscillator::damped(1.0, 0.0, 1.0);
+    blow_up.k3 = vec![-1e300];
+    let (s, t, msg) = solver_err(
+        integrate(
+            &Dop853Params {
+                h0: Some(0.1),
+                ..Default::default()
+            },
+            &blow_up,
+            0.0,
+            &[1e3, 0.0],
+            1.0,
+            &mut [],
+        )
+        .unwrap_err(),
+    );
+    println!("dop853: {msg} at {t}");
+    assert_eq!(s, "dop853");
+    assert!(msg.contains("non-finite"), "{msg}");
+
     // Newmark: a hardening spring hit hard with a huge step, two Newton iterations allowed.
     let mut duffing = Oscillator::damped(1.0, 0.0, 1.0);
     duffing.k3 = vec![1e6];
@@ -261,6 +472,10 @@ fn solvers_parse_from_config() {
         (
             "solver = { type = \"dopri5\", rtol = 1e-9, atol = 1e-12 }",
             "dopri5",
+        ),
+        (
+            "solver = { type = \"dop853\", rtol = 1e-9, atol = 1e-12, h0 = 0.0 }",
+            "dop853",
         ),
         ("solver = { type = \"rk4\", step = 1e-5 }", "rk4"),
         (
@@ -370,7 +585,29 @@ fn dopri5_reports_stiffness() {
     assert!(st.warnings.is_empty());
 }
 
-/// Dense output between steps: dopri5's 4th-order interpolant and rk4's / newmark's Hermite
+/// dop853's stiffness detection (as in dop853.f, h lambda > 6.1) is reported as a warning.
+#[test]
+fn dop853_reports_stiffness() {
+    let m = Oscillator::damped(1.0, 1e5 + 10.0, 1e6);
+    let s = Dop853Params {
+        rtol: 1e-6,
+        atol: 1e-9,
+        ..Default::default()
+    };
+    let st = integrate(&s, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap();
+    println!("{st:?}");
+    assert!(
+        st.warnings
+            .iter()
+            .any(|w| w.contains("dop853") && w.contains("stiff")),
+        "{:?}",
+        st.warnings
+    );
+    let st = integrate(&s, &oscillator(), 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap();
+    assert!(st.warnings.is_empty());
+}
+
+/// Dense output between steps: dopri5's 4th-order interpolant, dop853's 7th-order one and rk4's / newmark's Hermite
 /// interpolants against the exact solution on a grid finer than the steps.
 #[test]
 fn dense_output_between_steps() {
@@ -384,6 +621,14 @@ fn dense_output_between_steps() {
                 ..Default::default()
             }),
             1e-8,
+        ),
+        (
+            Box::new(Dop853Params {
+                rtol: 1e-10,
+                atol: 1e-12,
+                ..Default::default()
+            }),
+            1e-9,
         ),
         (Box::new(Rk4Params { step: 1e-3 }), 1e-9),
         (Box::new(NewmarkParams::new(1e-4)), 1e-6),

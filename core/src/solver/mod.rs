@@ -97,7 +97,17 @@ pub trait Stepper {
     fn state(&self) -> &[f64];
     /// Start of the last accepted step (its end is [`Stepper::time`]).
     fn previous_time(&self) -> f64;
-    /// The dense output at `t` in the last accepted step `[previous_time, time]` into `out`.
+    /// Readies the dense output of the last accepted step. The driver calls it once per
+    /// accepted step, before the first [`Stepper::dense_output`] inside that step, and only
+    /// when an observer asks for a time inside it. The default does nothing (the interpolant
+    /// comes with the step); `dop853` computes its three extra stages here, as `dop853.f` does
+    /// for dense output (`IOUT = 2`), so steps without output inside them cost no evaluations.
+    fn prepare_dense_output(&mut self, problem: &mut Problem<'_>) -> Result<()> {
+        let _ = problem;
+        Ok(())
+    }
+    /// The dense output at `t` in the last accepted step `[previous_time, time]` into `out`
+    /// (after [`Stepper::prepare_dense_output`] for that step).
     fn dense_output(&self, t: f64, out: &mut [f64]);
     /// Adds the stepper's own counters (steps, Newton iterations, warnings) to `stats`.
     fn add_stats(&self, stats: &mut SolverStats);
@@ -233,19 +243,25 @@ pub fn integrate(
                     stats.h_max_used = h;
                 }
                 let slack = 1e-12 * tb.abs().max(1.0);
+                // The dense output is readied at most once a step, and only when needed.
+                let mut dense_ready = false;
                 for obs in observers.iter_mut() {
                     while let Some(ts) = obs.next_time() {
                         if ts > tb + slack || (ts > tb && !last) {
                             break;
                         }
                         if ts >= tb {
-                            obs.sample(ts, x);
+                            obs.sample(ts, stepper.state());
                         } else {
+                            if !dense_ready {
+                                stepper.prepare_dense_output(&mut problem)?;
+                                dense_ready = true;
+                            }
                             stepper.dense_output(ts.max(ta), &mut buf);
                             obs.sample(ts, &buf);
                         }
                     }
-                    obs.accepted(ta, tb, x);
+                    obs.accepted(ta, tb, stepper.state());
                 }
                 if last {
                     break;
