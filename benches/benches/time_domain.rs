@@ -1,5 +1,5 @@
 //! The paper's Fig. 14 case (cubic bearings, unbalance, 1000 rpm, 2 s from rest): the
-//! first-order right-hand side alone; whirl's dopri5 (rtol 1e-9, atol 1e-12), rk4 and newmark
+//! first-order right-hand side alone; whirl's dopri5 and dop853 (rtol 1e-9, atol 1e-12), rk4 and newmark
 //! at the steps of equal accuracy (`whirl_benches::FIG14_RK4_STEP`, `FIG14_NEWMARK_STEP`);
 //! the `ode_solvers` crate's `Dopri5` on the same right-hand side and tolerances; one step of
 //! the rapier cross-check of the same case. Setup (models, solvers, states) outside the timed
@@ -7,7 +7,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP};
+use whirl_benches::{fig14_dop853, fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP};
 use whirl_core::solver::Problem;
 use whirl_solvers::{NewmarkParams, Rk4Params};
 
@@ -48,6 +48,10 @@ fn bench_solvers(c: &mut Criterion) {
     let d = fig14_dopri5();
     g.bench_function("whirl_dopri5", |b| {
         b.iter(|| whirl_benches::fig14_run(&d, model.as_ref()))
+    });
+    let d8 = fig14_dop853();
+    g.bench_function("whirl_dop853", |b| {
+        b.iter(|| whirl_benches::fig14_run(&d8, model.as_ref()))
     });
     g.bench_function("ode_solvers_dopri5", |b| {
         b.iter(|| {

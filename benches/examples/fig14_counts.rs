@@ -1,9 +1,9 @@
-//! Right-hand-side evaluation counts of whirl's solvers and `ode_solvers`' Dopri5 on the
+//! Right-hand-side evaluation counts of whirl's solvers (dopri5, dop853, rk4, newmark) and `ode_solvers`' Dopri5 on the
 //! Fig. 14 run of `benches/benches/time_domain.rs` (the table of `benches/compare.sh`), JSON.
 //!
 //!     cargo run --release -p whirl-benches --example fig14_counts
 
-use whirl_benches::{fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP};
+use whirl_benches::{fig14_dop853, fig14_dopri5, fig14_model, FIG14_NEWMARK_STEP, FIG14_RK4_STEP};
 use whirl_core::solver::Solver;
 use whirl_solvers::{NewmarkParams, Rk4Params};
 
@@ -12,6 +12,7 @@ fn main() {
     let mut out = Vec::new();
     let solvers: Vec<(&str, Box<dyn Solver>)> = vec![
         ("whirl_dopri5", Box::new(fig14_dopri5())),
+        ("whirl_dop853", Box::new(fig14_dop853())),
         (
             "whirl_rk4",
             Box::new(Rk4Params {

@@ -5,10 +5,10 @@
 //!     valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.out \
 //!         target/release/examples/fig14_instructions whirl_dopri5
 //!
-//! Arguments: `setup` (the model only: subtract it), `whirl_dopri5`, `ode_solvers_dopri5`,
-//! `rhs` (44336 evaluations, the run's count).
+//! Arguments: `setup` (the model only: subtract it), `whirl_dopri5`, `whirl_dop853`,
+//! `ode_solvers_dopri5`, `rhs` (44336 evaluations, the dopri5 run's count).
 
-use whirl_benches::{fig14_dopri5, fig14_model};
+use whirl_benches::{fig14_dop853, fig14_dopri5, fig14_model};
 use whirl_core::solver::Problem;
 
 fn main() {
@@ -20,6 +20,10 @@ fn main() {
         "setup" => {}
         "whirl_dopri5" => {
             let st = whirl_benches::fig14_run(&fig14_dopri5(), model.as_ref());
+            println!("rhs evaluations {}", st.rhs_evaluations);
+        }
+        "whirl_dop853" => {
+            let st = whirl_benches::fig14_run(&fig14_dop853(), model.as_ref());
             println!("rhs evaluations {}", st.rhs_evaluations);
         }
         "ode_solvers_dopri5" => {
@@ -39,7 +43,9 @@ fn main() {
             }
         }
         other => {
-            eprintln!("unknown case {other}: setup, whirl_dopri5, ode_solvers_dopri5, rhs");
+            eprintln!(
+                "unknown case {other}: setup, whirl_dopri5, whirl_dop853, ode_solvers_dopri5, rhs"
+            );
             std::process::exit(2);
         }
     }

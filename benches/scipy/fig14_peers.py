@@ -1,5 +1,6 @@
 """Side-by-side peers on the Fig. 14 case (the right-hand side of fig14.py): scipy
-solve_ivp RK45 and DOP853 and integrate.ode('dopri5') (Hairer's dopri5.f), all at rtol 1e-9,
+solve_ivp RK45 and DOP853, integrate.ode('dopri5') (Hairer's dopri5.f) and ode('dop853')
+(dop853.f's FAC1 = 0.333, FAC2 = 6; a C translation in scipy >= 1.15, see fig14_dop853.py), all at rtol 1e-9,
 atol 1e-12, 2 s from rest. Prints one JSON object: per solver the wall time (best of
 `repeats`), the right-hand-side evaluations and |x(2 s)|.
 
@@ -24,9 +25,9 @@ def run_ivp(method):
     return fig14.CALLS, sol.y[:, -1]
 
 
-def run_ode():
+def run_ode(name="dopri5", **params):
     fig14.CALLS = 0
-    r = ode(fig14.rhs).set_integrator("dopri5", rtol=RTOL, atol=ATOL, nsteps=10**7)
+    r = ode(fig14.rhs).set_integrator(name, rtol=RTOL, atol=ATOL, nsteps=10**7, **params)
     r.set_initial_value(np.zeros(10), 0.0)
     y = r.integrate(T_END)
     assert r.successful()
@@ -49,6 +50,7 @@ def main():
         ("scipy solve_ivp RK45", lambda: run_ivp("RK45")),
         ("scipy solve_ivp DOP853", lambda: run_ivp("DOP853")),
         ("scipy ode('dopri5') (Hairer dopri5.f)", run_ode),
+        ("scipy ode('dop853')", lambda: run_ode("dop853", dfactor=0.333, ifactor=6.0)),
     ]:
         wall, (calls, y) = timed(f, repeats)
         res[name] = {"wall_time_s": wall, "rhs_evaluations": calls, "x_final_q0": y[0]}

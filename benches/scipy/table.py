@@ -45,6 +45,10 @@ rows = [
     ("Fig. 14, whirl newmark (same accuracy)", crit("fig14_2s/whirl_newmark"), counts.get("whirl_newmark", {}).get("rhs_evaluations")),
     ("Fig. 14, ode_solvers Dopri5 (same RHS)", crit("fig14_2s/ode_solvers_dopri5"), counts.get("ode_solvers_dopri5", {}).get("rhs_evaluations")),
 ]
+ours_dop853 = crit("fig14_2s/whirl_dop853")
+if ours_dop853 is not None:
+    rows.insert(1, ("Fig. 14, 2 s, whirl dop853 (rtol 1e-9, atol 1e-12)", ours_dop853,
+                    counts.get("whirl_dop853", {}).get("rhs_evaluations")))
 for name, v in peers.items():
     if "rhs_evaluations" in v:
         rows.append((f"Fig. 14, {name}", v["wall_time_s"], v["rhs_evaluations"]))
@@ -53,6 +57,13 @@ for name, t, ev in rows:
     ratio = f"{t / ours:.3g}x" if (t and ours) else "-"
     per = fmt_t(t / ev) if (t and ev) else "-"
     print(f"{name:62} {fmt_t(t):>10} {ev if ev is not None else '-':>8} {per:>10} {ratio:>14}")
+
+# whirl dop853 against scipy's DOP853 codes (the peers that exist in fig14_peers.json).
+if ours_dop853 is not None:
+    for name in ("scipy solve_ivp DOP853", "scipy ode('dop853')"):
+        t = peers.get(name, {}).get("wall_time_s")
+        if t:
+            print(f"whirl dop853 vs {name}: {fmt_t(ours_dop853)} vs {fmt_t(t)}, ratio {t / ours_dop853:.3g}x")
 
 rhs = crit("fig14_rhs")
 rhs_dep = crit("fig14_rhs_dependent")

@@ -47,6 +47,16 @@ pub fn fig14_dopri5() -> whirl_solvers::Dopri5Params {
     }
 }
 
+/// DOP853 at the same tolerances, rtol 1e-9, atol 1e-12 (those of `fig14.py`, the step-control
+/// defaults of `dop853.f`).
+pub fn fig14_dop853() -> whirl_solvers::Dop853Params {
+    whirl_solvers::Dop853Params {
+        rtol: 1e-9,
+        atol: 1e-12,
+        ..Default::default()
+    }
+}
+
 /// The RK4 step (s) at which RK4's error on the Fig. 14 run matches DOPRI5's at rtol 1e-9 /
 /// atol 1e-12 (measured by `cargo run --release -p whirl-benches --example fig14_accuracy`).
 pub const FIG14_RK4_STEP: f64 = RK4_STEP;
