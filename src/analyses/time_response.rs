@@ -2,7 +2,7 @@
 //! 13-16).
 //!
 //! The numerics are [`whirl_core::solver::time_response`]: the configured [`Solver`]
-//! (`rk4`, `dopri5`, `newmark`) through the one driver loop, a uniform output grid and the
+//! (`rk4`, `dopri5`, `dop853`, `newmark`) through the one driver loop, a uniform output grid and the
 //! Poincare section (t = k 2 pi / Omega) through dense output, then the spectra, their peaks
 //! and the verdict. The table's fields are exactly those of
 //! [`TimeResponseParams`] plus `name`.
