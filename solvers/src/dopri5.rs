@@ -206,7 +206,8 @@ struct Dopri5Stepper<V: StateBuf> {
     k5: V,
     k6: V,
     k7: V,
-    /// Dense output coefficients of the last accepted step, 5 blocks.
+    /// Dense output coefficients of the last accepted step, 5 blocks (filled by
+    /// `prepare_dense_output` when that step is sampled).
     cont: [V; 5],
     fac_old: f64,
     /// `fac_old^beta`, computed once per accepted step.
@@ -440,21 +441,8 @@ impl<V: StateBuf> Stepper for Dopri5Stepper<V> {
                     }
                 }
             }
-            // Dense output coefficients (contd5).
-            dense_coefficients(
-                &mut self.cont,
-                self.y.as_ref(),
-                self.y1.as_ref(),
-                h,
-                [
-                    self.k1.as_ref(),
-                    self.k3.as_ref(),
-                    self.k4.as_ref(),
-                    self.k5.as_ref(),
-                    self.k6.as_ref(),
-                    self.k7.as_ref(),
-                ],
-            );
+            // The dense output coefficients (contd5) wait for `prepare_dense_output`: until the
+            // next step, y1 holds the old y and k7 the old k1 (swapped below), k2..k6 stay.
             std::mem::swap(&mut self.k1, &mut self.k7);
             std::mem::swap(&mut self.y, &mut self.y1);
             self.t_old = t;
@@ -491,6 +479,27 @@ impl<V: StateBuf> Stepper for Dopri5Stepper<V> {
     }
     fn previous_time(&self) -> f64 {
         self.t_old
+    }
+    /// The dense output coefficients (contd5) of the last accepted step, from its stages as
+    /// `step` left them (the old y in y1, the old k1 in k7): only for steps an observer samples
+    /// inside, so a run without output, or with a sample every few hundred steps (a Poincare
+    /// section), skips them on most steps. No evaluations.
+    fn prepare_dense_output(&mut self, _problem: &mut Problem<'_>) -> Result<()> {
+        dense_coefficients(
+            &mut self.cont,
+            self.y1.as_ref(),
+            self.y.as_ref(),
+            self.h_old,
+            [
+                self.k7.as_ref(),
+                self.k3.as_ref(),
+                self.k4.as_ref(),
+                self.k5.as_ref(),
+                self.k6.as_ref(),
+                self.k1.as_ref(),
+            ],
+        );
+        Ok(())
     }
     fn dense_output(&self, t: f64, out: &mut [f64]) {
         let s = (t - self.t_old) / self.h_old;
