@@ -1,5 +1,5 @@
 //! The HB fold curve of `benches/benches/hb_fold.rs` once, for instruction counts:
-//! `valgrind --tool=callgrind target/release/examples/hb_fold_instructions [stability]`.
+//! `valgrind --tool=callgrind target/release/examples/hb_fold_instructions [stability|fig14]`.
 //! Prints the points, the turning points, the largest z amplitude and the Newton iterations (a
 //! check that a change to the continuation left the curve as it was).
 use whirl_core::ModelConfig;
@@ -7,7 +7,19 @@ use whirl_solvers::harmonic_balance::run;
 use whirl_validation::hb_cases::{fold_config, fold_params};
 
 fn main() {
-    let stability = std::env::args().nth(1).as_deref() == Some("stability");
+    let arg = std::env::args().nth(1);
+    if arg.as_deref() == Some("fig14") {
+        // The Fig. 14 point of the bench (H = 11, no stability).
+        let m = whirl_validation::hb_cases::fig14_rotor().unwrap();
+        let p = whirl_solvers::harmonic_balance::HarmonicBalanceParams {
+            stability: false,
+            ..whirl_solvers::harmonic_balance::HarmonicBalanceParams::new(11)
+        };
+        let s = whirl_solvers::harmonic_balance::solve(m.as_ref(), &p).unwrap();
+        println!("fig14 point: disk A_max {:.9e} m", s.points[0].orbit_amplitude[0]);
+        return;
+    }
+    let stability = arg.as_deref() == Some("stability");
     let (config, exc) = fold_config();
     let model = config.build(&exc).unwrap();
     let curve = run(model.as_ref(), Some(&config), &fold_params(stability)).unwrap();
