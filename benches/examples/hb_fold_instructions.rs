@@ -16,7 +16,10 @@ fn main() {
             ..whirl_solvers::harmonic_balance::HarmonicBalanceParams::new(11)
         };
         let s = whirl_solvers::harmonic_balance::solve(m.as_ref(), &p).unwrap();
-        println!("fig14 point: disk A_max {:.9e} m", s.points[0].orbit_amplitude[0]);
+        println!(
+            "fig14 point: disk A_max {:.9e} m",
+            s.points[0].orbit_amplitude[0]
+        );
         return;
     }
     let stability = arg.as_deref() == Some("stability");
