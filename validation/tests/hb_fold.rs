@@ -142,3 +142,43 @@ fn stable_branches_agree_with_time_marching() {
     }
     assert!(amps[0] > 2.0 * amps[1], "two distinct solutions: {amps:?}");
 }
+
+/// Hill's method skips the harmonic blocks of the lateral DOFs (at rest on this curve, so
+/// time-invariant: one block per harmonic, the constant block's exponents shifted by +- i k w).
+/// At every point of the curve the verdict, the leading multiplier and the kept exponents equal
+/// those of solving every block (`hill_reference`).
+#[test]
+fn hill_shortcut_equals_every_block_solved() {
+    use whirl_solvers::harmonic_balance::aft::{Basis, HbSystem};
+    use whirl_solvers::harmonic_balance::stability::{hill, hill_reference};
+    let s = curve();
+    let mut worst: f64 = 0.0;
+    for p in &s.points {
+        let model = fold_rotor(units::rad_s_to_hz(p.parameter)).unwrap();
+        let mut sys = HbSystem::new(Basis::new(H, s.samples), model, p.fundamental);
+        let fast = hill(&mut sys, &p.coefficients, 1e-7).unwrap();
+        let full = hill_reference(&mut sys, &p.coefficients, 1e-7).unwrap();
+        assert_eq!(fast.stable, full.stable, "{} Hz", hz_of(p.parameter));
+        assert_eq!(fast.stable, p.stable.unwrap());
+        let rel =
+            (fast.leading_multiplier - full.leading_multiplier).abs() / full.leading_multiplier;
+        assert!(rel < 1e-9, "{} Hz: {rel}", hz_of(p.parameter));
+        assert_eq!(fast.exponents.len(), full.exponents.len());
+        // The real parts, sorted (the kept set's imaginary parts may pick other shifted copies of
+        // the same exponent when two have equal |Im s|).
+        let re = |v: &[(f64, f64)]| {
+            let mut r: Vec<f64> = v.iter().map(|e| e.0).collect();
+            r.sort_by(f64::total_cmp);
+            r
+        };
+        for (a, b) in re(&fast.exponents).iter().zip(re(&full.exponents)) {
+            worst = worst.max((a - b).abs() / p.fundamental);
+        }
+    }
+    println!("Hill shortcut vs every block: largest |Re s| difference {worst:.2e} w");
+    assert!(worst < 1e-9, "{worst}");
+}
+
+fn hz_of(w: f64) -> f64 {
+    units::rad_s_to_hz(w)
+}

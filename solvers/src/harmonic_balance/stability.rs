@@ -82,9 +82,71 @@ pub fn components(nd: usize, mats: &[MatRef<'_, f64>]) -> Vec<Vec<usize>> {
 /// Blocks appear where DOFs do not interact (the axial DOF of a rotor whose bearings act per
 /// axis) and where the solution does not reach a DOF (its Jacobian is then constant over the
 /// period, which decouples the harmonics: one block per harmonic).
+///
+/// A group of DOFs that no term couples across harmonics (their matrices are constant over the
+/// period: DOFs the solution does not reach) falls apart into one block per harmonic k, and
+/// the block of harmonic k is the time-invariant problem of the constant block with every
+/// exponent shifted by `+- i k w`. Those blocks are not solved: their exponents are the
+/// constant block's, shifted ([`hill_reference`] solves every block, for checks).
 pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> {
+    hill_blocks(sys, x, tolerance, true)
+}
+
+/// As [`hill`], with every block solved (no shifted copies): the reference the shortcut is
+/// tested against.
+pub fn hill_reference(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> {
+    hill_blocks(sys, x, tolerance, false)
+}
+
+/// The harmonic of unknown `u` (`n` DOFs per block): 0 for the constant, k for a_k and b_k.
+fn harmonic_of(u: usize, n: usize) -> usize {
+    (u / n).div_ceil(2)
+}
+
+/// For each component: `Some(k)` when it is the harmonic-k (k >= 1) block of a time-invariant
+/// DOF group whose constant block is also a component and whose every harmonic 1..=H is a
+/// block of its own (cos and sin of exactly the group's DOFs): its exponents are the constant
+/// block's shifted by `+- i k w`.
+fn shifted_copies(comps: &[Vec<usize>], n: usize, h: usize) -> Vec<Option<usize>> {
+    let mut out = vec![None; comps.len()];
+    let single = |c: &Vec<usize>| {
+        let k = harmonic_of(c[0], n);
+        c.iter().all(|&u| harmonic_of(u, n) == k).then_some(k)
+    };
+    let dofs = |c: &Vec<usize>| {
+        let mut d: Vec<usize> = c.iter().map(|&u| u % n).collect();
+        d.sort_unstable();
+        d
+    };
+    for c0 in comps.iter().filter(|c| single(c) == Some(0)) {
+        let g = dofs(c0);
+        // The harmonic-k blocks of the same DOFs, each with cos and sin of every DOF.
+        let blocks: Vec<Option<usize>> = (1..=h)
+            .map(|k| {
+                comps.iter().position(|c| {
+                    single(c) == Some(k) && c.len() == 2 * g.len() && {
+                        let mut d = dofs(c);
+                        d.dedup();
+                        d == g
+                    }
+                })
+            })
+            .collect();
+        if blocks.iter().all(Option::is_some) {
+            for (k, b) in blocks.into_iter().enumerate() {
+                if let Some(i) = b {
+                    out[i] = Some(k + 1);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn hill_blocks(sys: &mut HbSystem, x: &[f64], tolerance: f64, shortcut: bool) -> Result<Stability> {
     let nd = sys.size();
     let n = sys.ndof();
+    let h = sys.basis.harmonics;
     let w = sys.omega();
     let mut j = Mat::<f64>::zeros(nd, nd);
     let mut r = vec![0.0; nd];
@@ -94,7 +156,36 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
     let mut s: Vec<(f64, f64)> = Vec::with_capacity(2 * nd);
     // Workspace of the eigen kernel, grown to the largest block.
     let (mut cbuf, mut wr, mut wi) = (Vec::new(), Vec::new(), Vec::new());
-    for idx in components(nd, &[j.as_ref(), d1.as_ref(), d2.as_ref()]) {
+    let comps = components(nd, &[j.as_ref(), d1.as_ref(), d2.as_ref()]);
+    let copies = if shortcut {
+        shifted_copies(&comps, n, h)
+    } else {
+        vec![None; comps.len()]
+    };
+    // Constant blocks whose harmonics are shifted copies: their exponents are pushed for
+    // k = 1..=H too.
+    let mut lti_constant = vec![false; comps.len()];
+    for (i, c) in comps.iter().enumerate() {
+        if copies[i].is_some() {
+            continue;
+        }
+        if shortcut && harmonic_of(c[0], n) == 0 && c.iter().all(|&u| u < n) {
+            let g: Vec<usize> = c.clone();
+            lti_constant[i] = comps.iter().zip(&copies).any(|(o, k)| {
+                *k == Some(1) && {
+                    let mut d: Vec<usize> = o.iter().map(|&u| u % n).collect();
+                    d.sort_unstable();
+                    d.dedup();
+                    d == g
+                }
+            });
+        }
+    }
+    for (ci, idx) in comps.into_iter().enumerate() {
+        if copies[ci].is_some() {
+            continue;
+        }
+        let first = s.len();
         let m = idx.len();
         let sub = |a: &Mat<f64>| Mat::from_fn(m, m, |r, c| a[(idx[r], idx[c])]);
         let (jb, d1b, d2b) = (sub(&j), sub(&d1), sub(&d2));
@@ -130,6 +221,18 @@ pub fn hill(sys: &mut HbSystem, x: &[f64], tolerance: f64) -> Result<Stability> 
                 )
             })?;
             s.extend(ev.iter().map(|z| (z.re, z.im)));
+        }
+        if lti_constant[ci] {
+            // The harmonic-k blocks of this time-invariant group: the same exponents shifted
+            // by +- i k w.
+            let base: Vec<(f64, f64)> = s[first..].to_vec();
+            for k in 1..=h {
+                let kw = k as f64 * w;
+                for &(re, im) in &base {
+                    s.push((re, im + kw));
+                    s.push((re, im - kw));
+                }
+            }
         }
     }
     s.sort_by(|p, q| p.1.abs().total_cmp(&q.1.abs()));
