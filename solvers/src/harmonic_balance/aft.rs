@@ -781,7 +781,15 @@ impl HbSystem {
     }
 
     /// `r = R(x)` and `jac = dR/dx` (exact: the derivative of the discrete residual).
-    pub fn residual_jacobian(&mut self, x: &[f64], r: &mut [f64], mut jac: MatMut<'_, f64>) {
+    pub fn residual_jacobian(&mut self, x: &[f64], r: &mut [f64], jac: MatMut<'_, f64>) {
+        self.residual(x, r);
+        self.jacobian_after_residual(jac);
+    }
+
+    /// `jac = dR/dx` at the `x` of the last [`Self::residual`] call, whose samples of q(t) and
+    /// q'(t) it reuses (the model and fundamental unchanged since): a corrector checks the
+    /// residual first and needs the Jacobian only when it has not converged.
+    pub fn jacobian_after_residual(&mut self, mut jac: MatMut<'_, f64>) {
         if self.time_varying {
             self.assemble_linear();
             jac.copy_from(&self.a_lin);
@@ -789,7 +797,6 @@ impl HbSystem {
             // Straight into jac: no A(w) copy.
             self.write_linear(jac.rb_mut());
         }
-        self.residual(x, r);
         if self.nonlinear {
             // `residual` left q(t_j), q'(t_j) of x in q_t, qd_t.
             self.jacobian_sums();

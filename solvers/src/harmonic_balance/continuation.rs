@@ -191,9 +191,8 @@ fn border_blocks(sys: &HbSystem, w: &mut Work) {
 /// R(x, lambda) (unscaled). In the scaled unknowns the first nd rows are
 /// `[J s_x, R_lambda s_l] / s_R`; they are stored times `s_R / s_x`, as `[J, R_lambda s_l / s_x]`
 /// (a row scaling: the same solution, and J goes into `w.ext` without a copy), so their
-/// right-hand sides are divided by `s_x` instead of `s_R`. Leaves the tracker at lambda. Without `lambda_column` the
-/// `R_lambda` column of the last call stays (the corrector's later iterations: one parameter
-/// move and no difference residual each).
+/// right-hand sides are divided by `s_x` instead of `s_R`. Leaves the tracker at lambda. The
+/// corrector's later iterations keep this `R_lambda` column (a chord in lambda).
 #[allow(clippy::too_many_arguments)]
 fn bordered(
     tr: &mut Tracker<'_>,
@@ -203,18 +202,8 @@ fn bordered(
     t: &[f64],
     sx: f64,
     sl: f64,
-    lambda_column: bool,
 ) -> Result<()> {
     let nd = x.len();
-    if !lambda_column {
-        // Keep the R_lambda column of the last call (a chord in lambda within one corrector).
-        tr.set(lambda)?;
-        tr.sys
-            .residual_jacobian(x, &mut w.r, w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
-        set_border_row(w, t);
-        border_blocks(&tr.sys, w);
-        return Ok(());
-    }
     // R_lambda by a forward difference (h ~ sqrt(eps) relative: truncation and round-off both
     // ~1e-8 relative, ample for a Jacobian column), from R(x, lambda + h) and the R(x, lambda)
     // the Jacobian evaluation gives: two parameter moves, two residuals.
@@ -252,7 +241,7 @@ fn tangent(
     sx: f64,
     sl: f64,
 ) -> Result<()> {
-    bordered(tr, w, x, lambda, t_old, sx, sl, true)?;
+    bordered(tr, w, x, lambda, t_old, sx, sl)?;
     tangent_from_bordered(w, lambda, t)
 }
 
@@ -344,7 +333,16 @@ pub fn continue_branch(
         let mut lc = y_pred[nd] * sl;
         let mut converged = None;
         for it in 0..=params.corrector_iterations {
-            if let Err(e) = bordered(tr, &mut w, &xc, lc, &t, sx, sl, it == 0) {
+            // The first iterate gets the whole bordered matrix (R_lambda column included); a
+            // later one its residual first, and the Jacobian only if it has not converged (the
+            // tangent at a converged point then uses the previous iterate's matrix, one Newton
+            // step away).
+            let evaluated = if it == 0 {
+                bordered(tr, &mut w, &xc, lc, &t, sx, sl)
+            } else {
+                tr.set(lc).map(|()| tr.sys.residual(&xc, &mut w.r))
+            };
+            if let Err(e) = evaluated {
                 last_error = e.to_string();
                 break;
             }
@@ -362,6 +360,12 @@ pub fn continue_branch(
                     "corrector did not converge in {it} iterations (relative residual {rel:.3e})"
                 );
                 break;
+            }
+            if it > 0 {
+                tr.sys
+                    .jacobian_after_residual(w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
+                set_border_row(&mut w, &t);
+                border_blocks(&tr.sys, &mut w);
             }
             // Rows 0..nd of the bordered system are stored times s_R / s_x (see `bordered`).
             for i in 0..nd {
