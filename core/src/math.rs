@@ -30,7 +30,7 @@ const S0: f64 = 0.0;
 const S1: f64 = 0.195_090_322_016_128_28;
 const S2: f64 = 0.382_683_432_365_089_8;
 const S3: f64 = 0.555_570_233_019_602_2;
-const S4: f64 = 0.707_106_781_186_547_6;
+const S4: f64 = std::f64::consts::FRAC_1_SQRT_2;
 const S5: f64 = 0.831_469_612_302_545_2;
 const S6: f64 = 0.923_879_532_511_286_7;
 const S7: f64 = 0.980_785_280_403_230_4;
@@ -75,7 +75,8 @@ const TABLE: [[f64; 2]; 32] = [
 /// `(sin x, cos x)` (see the module doc); about 1 ulp.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    // Also false for NaN.
+    // Also true for NaN (so it goes to libm, which returns NaN).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(x.abs() < REDUCTION_LIMIT) {
         return x.sin_cos();
     }

@@ -31,6 +31,9 @@
 //!
 //! Config: `solver = { type = "dop853", rtol = 1.0e-9, atol = 1.0e-12 }` (all fields optional).
 
+// The method's coefficients keep the digits dop853.f prints (more than an f64 holds; the
+// compiler rounds them once).
+#![allow(clippy::excessive_precision)]
 use crate::hairer::{hinit, stage, StateBuf};
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_non_negative, require_positive};
@@ -631,7 +634,7 @@ impl<V: StateBuf> Stepper for Dop853Stepper<V> {
             self.n_accept += 1;
             pb.rhs(tph, self.y_new.as_ref(), self.k13.as_mut())?;
             if self.p.stiffness_check > 0
-                && (self.n_accept % self.p.stiffness_check == 0 || self.i_stiff > 0)
+                && (self.n_accept.is_multiple_of(self.p.stiffness_check) || self.i_stiff > 0)
             {
                 let (mut num, mut den) = (0.0, 0.0);
                 let (k13, k12) = (self.k13.as_ref(), self.k[11].as_ref());

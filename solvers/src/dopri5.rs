@@ -416,7 +416,7 @@ impl<V: StateBuf> Stepper for Dopri5Stepper<V> {
             };
             self.n_accept += 1;
             if self.p.stiffness_check > 0
-                && (self.n_accept % self.p.stiffness_check == 0 || self.i_stiff > 0)
+                && (self.n_accept.is_multiple_of(self.p.stiffness_check) || self.i_stiff > 0)
             {
                 let (mut num, mut den) = (0.0, 0.0);
                 let (k6, k7) = (self.k6.as_ref(), self.k7.as_ref());

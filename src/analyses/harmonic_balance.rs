@@ -418,6 +418,9 @@ fn add_curves(
     }
 }
 
+/// One plotted value of a point (µm or µrad).
+type PointValue = Box<dyn Fn(&whirl_solvers::harmonic_balance::HbPoint) -> f64>;
+
 /// A continuation per speed (`speeds_rpm`): the amplitude of the DOF that moves most against
 /// the parameter, a curve per speed, and the disk's A_max when it moves laterally.
 fn family_figure(name: &str, sols: &[HbSolution], speeds: &[f64]) -> Figure {
@@ -454,11 +457,7 @@ fn family_figure(name: &str, sols: &[HbSolution], speeds: &[f64]) -> Figure {
         )
     };
     let mut panels = Vec::new();
-    let mut quantities: Vec<(
-        String,
-        &str,
-        Box<dyn Fn(&whirl_solvers::harmonic_balance::HbPoint) -> f64>,
-    )> = Vec::new();
+    let mut quantities: Vec<(String, &str, PointValue)> = Vec::new();
     if disk_top > 1e-6 * dof_top[dof].max(1e-300) && disk_top > 1e-9 {
         quantities.push((
             title("disk A_max"),

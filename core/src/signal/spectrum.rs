@@ -48,7 +48,7 @@ pub fn amplitude_spectrum(signal: &[f64], dt: f64) -> Spectrum {
     let frequency_hz = (0..=half).map(|k| k as f64 / (n as f64 * dt)).collect();
     let amplitude = (0..=half)
         .map(|k| {
-            let scale = if k == 0 || (n % 2 == 0 && k == half) {
+            let scale = if k == 0 || (n.is_multiple_of(2) && k == half) {
                 1.0
             } else {
                 2.0

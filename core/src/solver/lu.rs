@@ -44,8 +44,7 @@ pub fn lu_factor_in_place(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<
 
 /// Solves `A x = b` with the factors from [`lu_factor_in_place`]; `b` is overwritten by `x`.
 pub fn lu_solve_in_place(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
-    for j in 0..n {
-        let p = piv[j];
+    for (j, &p) in piv.iter().enumerate().take(n) {
         if p != j {
             b.swap(j, p);
         }

@@ -176,7 +176,7 @@ impl Lu {
         for &r in parent.iter() {
             self.start[r + 1] += 1;
         }
-        if self.start.iter().any(|&c| c == n) {
+        if self.start.contains(&n) {
             // One block: the whole system.
             return self.solve_block(a, None, b);
         }
