@@ -20,9 +20,9 @@
 //!
 //! Config: `solver = { type = "dopri5", rtol = 1.0e-9, atol = 1.0e-12 }` (all fields optional).
 
-use crate::hairer::{hinit, stage, StateBuf};
+use crate::hairer::{hinit, stage, StateBuf, StepControl};
 use serde::{Deserialize, Serialize};
-use whirl_core::error::{require_non_negative, require_positive};
+use whirl_core::error::require_positive;
 use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
 use whirl_core::{Error, Result};
 
@@ -118,43 +118,21 @@ impl Solver for Dopri5Params {
         "dopri5"
     }
     fn validate(&self, field: &str) -> Result<()> {
-        require_positive(&format!("{field}.rtol"), self.rtol)?;
-        require_positive(&format!("{field}.atol"), self.atol)?;
         if let Some(h) = self.h0 {
             require_positive(&format!("{field}.h0"), h)?;
         }
-        if let Some(h) = self.h_max {
-            require_positive(&format!("{field}.h_max"), h)?;
+        StepControl {
+            rtol: self.rtol,
+            atol: self.atol,
+            h_max: self.h_max,
+            h_min: self.h_min,
+            max_steps: self.max_steps,
+            safety: self.safety,
+            fac_min: self.fac_min,
+            fac_max: self.fac_max,
+            beta: self.beta,
         }
-        require_non_negative(&format!("{field}.h_min"), self.h_min)?;
-        if self.max_steps == 0 {
-            return Err(Error::invalid(format!("{field}.max_steps"), "must be >= 1"));
-        }
-        if !(self.safety > 1e-4 && self.safety < 1.0) {
-            return Err(Error::invalid(
-                format!("{field}.safety"),
-                format!("must lie in (1e-4, 1), got {}", self.safety),
-            ));
-        }
-        if !(self.fac_min > 0.0 && self.fac_min <= 1.0) {
-            return Err(Error::invalid(
-                format!("{field}.fac_min"),
-                format!("must lie in (0, 1], got {}", self.fac_min),
-            ));
-        }
-        if !(self.fac_max >= 1.0 && self.fac_max.is_finite()) {
-            return Err(Error::invalid(
-                format!("{field}.fac_max"),
-                format!("must be finite and >= 1, got {}", self.fac_max),
-            ));
-        }
-        if !(0.0..=0.2).contains(&self.beta) {
-            return Err(Error::invalid(
-                format!("{field}.beta"),
-                format!("must lie in [0, 0.2], got {}", self.beta),
-            ));
-        }
-        Ok(())
+        .validate(field)
     }
     fn start(
         &self,

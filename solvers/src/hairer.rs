@@ -1,9 +1,63 @@
 //! Pieces shared by the explicit Runge-Kutta codes after Hairer's `dopri5.f` and `dop853.f`
-//! ([`crate::dopri5`], [`crate::dop853`]): the state-sized buffers, one stage update and the
-//! initial-step heuristic `HINIT`.
+//! ([`crate::dopri5`], [`crate::dop853`]): the state-sized buffers, one stage update, the
+//! initial-step heuristic `HINIT` and the checks of the step-control parameters.
 
+use whirl_core::error::{require_non_negative, require_positive};
 use whirl_core::solver::Problem;
-use whirl_core::Result;
+use whirl_core::{Error, Result};
+
+/// The step-control parameters both codes share (their params structs' fields of those names).
+pub(crate) struct StepControl {
+    pub rtol: f64,
+    pub atol: f64,
+    pub h_max: Option<f64>,
+    pub h_min: f64,
+    pub max_steps: u64,
+    pub safety: f64,
+    pub fac_min: f64,
+    pub fac_max: f64,
+    pub beta: f64,
+}
+
+impl StepControl {
+    /// Checks every field; errors name `<field>.<name>`.
+    pub fn validate(&self, field: &str) -> Result<()> {
+        require_positive(&format!("{field}.rtol"), self.rtol)?;
+        require_positive(&format!("{field}.atol"), self.atol)?;
+        if let Some(h) = self.h_max {
+            require_positive(&format!("{field}.h_max"), h)?;
+        }
+        require_non_negative(&format!("{field}.h_min"), self.h_min)?;
+        if self.max_steps == 0 {
+            return Err(Error::invalid(format!("{field}.max_steps"), "must be >= 1"));
+        }
+        if !(self.safety > 1e-4 && self.safety < 1.0) {
+            return Err(Error::invalid(
+                format!("{field}.safety"),
+                format!("must lie in (1e-4, 1), got {}", self.safety),
+            ));
+        }
+        if !(self.fac_min > 0.0 && self.fac_min <= 1.0) {
+            return Err(Error::invalid(
+                format!("{field}.fac_min"),
+                format!("must lie in (0, 1], got {}", self.fac_min),
+            ));
+        }
+        if !(self.fac_max >= 1.0 && self.fac_max.is_finite()) {
+            return Err(Error::invalid(
+                format!("{field}.fac_max"),
+                format!("must be finite and >= 1, got {}", self.fac_max),
+            ));
+        }
+        if !(0.0..=0.2).contains(&self.beta) {
+            return Err(Error::invalid(
+                format!("{field}.beta"),
+                format!("must lie in [0, 0.2], got {}", self.beta),
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// A state-sized buffer: `[f64; N]` (sizes known at compile time) or `Vec<f64>`.
 pub(crate) trait StateBuf: AsRef<[f64]> + AsMut<[f64]> + 'static {

@@ -153,13 +153,7 @@ impl HarmonicBalance {
         }
         let mut per_speed = Vec::new();
         for (sol, rpm) in sols.iter().zip(speeds) {
-            let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
-            let turning: Vec<f64> = sol
-                .turning_points
-                .iter()
-                .filter_map(|&i| sol.points.get(i))
-                .map(|q| p.to_user(q.parameter))
-                .collect();
+            let turning = turning_values(sol);
             let unstable = sol
                 .points
                 .iter()
@@ -175,20 +169,8 @@ impl HarmonicBalance {
             out.report.push(format!(
                 "{rpm} rpm: {} points ({unstable} unstable), turning points at {}{}",
                 sol.points.len(),
-                if turning.is_empty() {
-                    "none".to_string()
-                } else {
-                    turning
-                        .iter()
-                        .map(|v| format!("{v:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                },
-                if sol.complete {
-                    ""
-                } else {
-                    " (incomplete: max_points reached)"
-                }
+                turning_text(&turning),
+                incomplete_text(sol.complete)
             ));
             for n in &sol.notes {
                 if !out.notes.contains(n) {
@@ -227,19 +209,13 @@ impl HarmonicBalance {
             sol.harmonics_csv().to_string().into_bytes(),
         );
         let param = sol.parameter;
-        let to_user = |v: f64| param.map_or(v, |p| p.to_user(v));
         let stable = sol.points.iter().filter(|p| p.stable == Some(true)).count();
         let unstable = sol
             .points
             .iter()
             .filter(|p| p.stable == Some(false))
             .count();
-        let turning: Vec<f64> = sol
-            .turning_points
-            .iter()
-            .filter_map(|&i| sol.points.get(i))
-            .map(|p| to_user(p.parameter))
-            .collect();
+        let turning = turning_values(sol);
         let s = &mut out.summary;
         s.insert(
             "parameter".into(),
@@ -300,20 +276,8 @@ impl HarmonicBalance {
                 sol.harmonics,
                 sol.samples,
                 sol.points.len(),
-                if turning.is_empty() {
-                    "none".to_string()
-                } else {
-                    turning
-                        .iter()
-                        .map(|v| format!("{v:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                },
-                if sol.complete {
-                    ""
-                } else {
-                    " (incomplete: max_points reached)"
-                }
+                turning_text(&turning),
+                incomplete_text(sol.complete)
             ));
         }
         if ctx.plots {
@@ -325,6 +289,36 @@ impl HarmonicBalance {
             out.plot(&self.name, &fig)?;
         }
         Ok(out)
+    }
+}
+
+/// The turning points' parameters in config units (Hz or rpm).
+fn turning_values(sol: &HbSolution) -> Vec<f64> {
+    let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
+    sol.turning_points
+        .iter()
+        .filter_map(|&i| sol.points.get(i))
+        .map(|q| p.to_user(q.parameter))
+        .collect()
+}
+
+/// `12.3456, 23.4567` or `none`, for the report line.
+fn turning_text(turning: &[f64]) -> String {
+    if turning.is_empty() {
+        return "none".to_string();
+    }
+    turning
+        .iter()
+        .map(|v| format!("{v:.4}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn incomplete_text(complete: bool) -> &'static str {
+    if complete {
+        ""
+    } else {
+        " (incomplete: max_points reached)"
     }
 }
 
