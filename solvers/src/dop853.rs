@@ -34,7 +34,7 @@
 // The method's coefficients keep the digits dop853.f prints (more than an f64 holds; the
 // compiler rounds them once).
 #![allow(clippy::excessive_precision)]
-use crate::hairer::{hinit, stage, StateBuf, StepControl};
+use crate::hairer::{hinit, stage, start_sized, StateBuf, StepControl};
 use serde::{Deserialize, Serialize};
 use whirl_core::error::require_non_negative;
 use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
@@ -295,19 +295,7 @@ impl Solver for Dop853Params {
         x0: &[f64],
         t_end: f64,
     ) -> Result<Box<dyn Stepper>> {
-        // Fixed-size storage for the small states of rotor models (unrolled loops); a Vec
-        // beyond.
-        match problem.dim() {
-            2 => Dop853Stepper::<[f64; 2]>::start(self, problem, t0, x0, t_end),
-            4 => Dop853Stepper::<[f64; 4]>::start(self, problem, t0, x0, t_end),
-            6 => Dop853Stepper::<[f64; 6]>::start(self, problem, t0, x0, t_end),
-            8 => Dop853Stepper::<[f64; 8]>::start(self, problem, t0, x0, t_end),
-            10 => Dop853Stepper::<[f64; 10]>::start(self, problem, t0, x0, t_end),
-            12 => Dop853Stepper::<[f64; 12]>::start(self, problem, t0, x0, t_end),
-            14 => Dop853Stepper::<[f64; 14]>::start(self, problem, t0, x0, t_end),
-            16 => Dop853Stepper::<[f64; 16]>::start(self, problem, t0, x0, t_end),
-            _ => Dop853Stepper::<Vec<f64>>::start(self, problem, t0, x0, t_end),
-        }
+        start_sized!(Dop853Stepper, self, problem, t0, x0, t_end)
     }
     fn describe(&self) -> String {
         format!(

@@ -20,7 +20,7 @@
 //!
 //! Config: `solver = { type = "dopri5", rtol = 1.0e-9, atol = 1.0e-12 }` (all fields optional).
 
-use crate::hairer::{hinit, stage, StateBuf, StepControl};
+use crate::hairer::{hinit, stage, start_sized, StateBuf, StepControl};
 use serde::{Deserialize, Serialize};
 use whirl_core::error::require_positive;
 use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
@@ -141,19 +141,7 @@ impl Solver for Dopri5Params {
         x0: &[f64],
         t_end: f64,
     ) -> Result<Box<dyn Stepper>> {
-        // Fixed-size storage for the small states of rotor models (unrolled loops); a Vec
-        // beyond.
-        match problem.dim() {
-            2 => Dopri5Stepper::<[f64; 2]>::start(self, problem, t0, x0, t_end),
-            4 => Dopri5Stepper::<[f64; 4]>::start(self, problem, t0, x0, t_end),
-            6 => Dopri5Stepper::<[f64; 6]>::start(self, problem, t0, x0, t_end),
-            8 => Dopri5Stepper::<[f64; 8]>::start(self, problem, t0, x0, t_end),
-            10 => Dopri5Stepper::<[f64; 10]>::start(self, problem, t0, x0, t_end),
-            12 => Dopri5Stepper::<[f64; 12]>::start(self, problem, t0, x0, t_end),
-            14 => Dopri5Stepper::<[f64; 14]>::start(self, problem, t0, x0, t_end),
-            16 => Dopri5Stepper::<[f64; 16]>::start(self, problem, t0, x0, t_end),
-            _ => Dopri5Stepper::<Vec<f64>>::start(self, problem, t0, x0, t_end),
-        }
+        start_sized!(Dopri5Stepper, self, problem, t0, x0, t_end)
     }
     fn describe(&self) -> String {
         format!(

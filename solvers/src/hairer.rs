@@ -144,3 +144,22 @@ pub(crate) fn hinit(
     };
     Ok((100.0 * h).min(h1).min(h_max))
 }
+
+/// Starts stepper type `$stepper` with the state storage for `$problem.dim()`: fixed-size
+/// arrays for the small even sizes of rotor models (unrolled loops), a `Vec` beyond.
+macro_rules! start_sized {
+    ($stepper:ident, $params:expr, $problem:expr, $t0:expr, $x0:expr, $t_end:expr) => {
+        match $problem.dim() {
+            2 => $stepper::<[f64; 2]>::start($params, $problem, $t0, $x0, $t_end),
+            4 => $stepper::<[f64; 4]>::start($params, $problem, $t0, $x0, $t_end),
+            6 => $stepper::<[f64; 6]>::start($params, $problem, $t0, $x0, $t_end),
+            8 => $stepper::<[f64; 8]>::start($params, $problem, $t0, $x0, $t_end),
+            10 => $stepper::<[f64; 10]>::start($params, $problem, $t0, $x0, $t_end),
+            12 => $stepper::<[f64; 12]>::start($params, $problem, $t0, $x0, $t_end),
+            14 => $stepper::<[f64; 14]>::start($params, $problem, $t0, $x0, $t_end),
+            16 => $stepper::<[f64; 16]>::start($params, $problem, $t0, $x0, $t_end),
+            _ => $stepper::<Vec<f64>>::start($params, $problem, $t0, $x0, $t_end),
+        }
+    };
+}
+pub(crate) use start_sized;
