@@ -103,12 +103,23 @@ fn harmonic_of(u: usize, n: usize) -> usize {
     (u / n).div_ceil(2)
 }
 
-/// For each component: `Some(k)` when it is the harmonic-k (k >= 1) block of a time-invariant
-/// DOF group whose constant block is also a component and whose every harmonic 1..=H is a
-/// block of its own (cos and sin of exactly the group's DOFs): its exponents are the constant
-/// block's shifted by `+- i k w`.
-fn shifted_copies(comps: &[Vec<usize>], n: usize, h: usize) -> Vec<Option<usize>> {
-    let mut out = vec![None; comps.len()];
+/// What [`hill`] does with a component of the unknowns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Role {
+    /// Its eigenproblem is solved.
+    Solve,
+    /// Solved, and it is the constant block of a time-invariant DOF group: its exponents are
+    /// also pushed shifted by `+- i k w` for k = 1..=H.
+    SolveAndShift,
+    /// The harmonic-k block of such a group: not solved (its exponents are the shifted ones).
+    Skip,
+}
+
+/// The role of each component: a DOF group whose constant block is a component and whose every
+/// harmonic 1..=H is a component of its own (cos and sin of exactly the group's DOFs) is
+/// time-invariant, and only its constant block is solved.
+fn roles(comps: &[Vec<usize>], n: usize, h: usize) -> Vec<Role> {
+    let mut out = vec![Role::Solve; comps.len()];
     let single = |c: &Vec<usize>| {
         let k = harmonic_of(c[0], n);
         c.iter().all(|&u| harmonic_of(u, n) == k).then_some(k)
@@ -116,27 +127,26 @@ fn shifted_copies(comps: &[Vec<usize>], n: usize, h: usize) -> Vec<Option<usize>
     let dofs = |c: &Vec<usize>| {
         let mut d: Vec<usize> = c.iter().map(|&u| u % n).collect();
         d.sort_unstable();
+        d.dedup();
         d
     };
-    for c0 in comps.iter().filter(|c| single(c) == Some(0)) {
+    for (i0, c0) in comps.iter().enumerate() {
+        if single(c0) != Some(0) {
+            continue;
+        }
         let g = dofs(c0);
         // The harmonic-k blocks of the same DOFs, each with cos and sin of every DOF.
         let blocks: Vec<Option<usize>> = (1..=h)
             .map(|k| {
-                comps.iter().position(|c| {
-                    single(c) == Some(k) && c.len() == 2 * g.len() && {
-                        let mut d = dofs(c);
-                        d.dedup();
-                        d == g
-                    }
-                })
+                comps
+                    .iter()
+                    .position(|c| single(c) == Some(k) && c.len() == 2 * g.len() && dofs(c) == g)
             })
             .collect();
         if blocks.iter().all(Option::is_some) {
-            for (k, b) in blocks.into_iter().enumerate() {
-                if let Some(i) = b {
-                    out[i] = Some(k + 1);
-                }
+            out[i0] = Role::SolveAndShift;
+            for i in blocks.into_iter().flatten() {
+                out[i] = Role::Skip;
             }
         }
     }
@@ -157,32 +167,13 @@ fn hill_blocks(sys: &mut HbSystem, x: &[f64], tolerance: f64, shortcut: bool) ->
     // Workspace of the eigen kernel, grown to the largest block.
     let (mut cbuf, mut wr, mut wi) = (Vec::new(), Vec::new(), Vec::new());
     let comps = components(nd, &[j.as_ref(), d1.as_ref(), d2.as_ref()]);
-    let copies = if shortcut {
-        shifted_copies(&comps, n, h)
+    let roles = if shortcut {
+        roles(&comps, n, h)
     } else {
-        vec![None; comps.len()]
+        vec![Role::Solve; comps.len()]
     };
-    // Constant blocks whose harmonics are shifted copies: their exponents are pushed for
-    // k = 1..=H too.
-    let mut lti_constant = vec![false; comps.len()];
-    for (i, c) in comps.iter().enumerate() {
-        if copies[i].is_some() {
-            continue;
-        }
-        if shortcut && harmonic_of(c[0], n) == 0 && c.iter().all(|&u| u < n) {
-            let g: Vec<usize> = c.clone();
-            lti_constant[i] = comps.iter().zip(&copies).any(|(o, k)| {
-                *k == Some(1) && {
-                    let mut d: Vec<usize> = o.iter().map(|&u| u % n).collect();
-                    d.sort_unstable();
-                    d.dedup();
-                    d == g
-                }
-            });
-        }
-    }
-    for (ci, idx) in comps.into_iter().enumerate() {
-        if copies[ci].is_some() {
+    for (idx, role) in comps.into_iter().zip(roles) {
+        if role == Role::Skip {
             continue;
         }
         let first = s.len();
@@ -222,7 +213,7 @@ fn hill_blocks(sys: &mut HbSystem, x: &[f64], tolerance: f64, shortcut: bool) ->
             })?;
             s.extend(ev.iter().map(|z| (z.re, z.im)));
         }
-        if lti_constant[ci] {
+        if role == Role::SolveAndShift {
             // The harmonic-k blocks of this time-invariant group: the same exponents shifted
             // by +- i k w.
             let base: Vec<(f64, f64)> = s[first..].to_vec();
