@@ -62,14 +62,23 @@ impl Excitation for BaseHarmonic {
                 format!("must be finite, got {}", self.phase),
             ));
         }
-        let given: Vec<(&str, f64)> = [
+        let all = [
             ("frequency_ratio", self.frequency_ratio),
             ("frequency_hz", self.frequency_hz),
             ("frequency_rpm", self.frequency_rpm),
-        ]
-        .into_iter()
-        .filter_map(|(n, v)| v.map(|v| (n, v)))
-        .collect();
+        ];
+        // The usual case (one frequency, positive) without allocating: harmonic-balance
+        // continuation moves the frequency and validates it at every step.
+        let mut set = all.iter().filter(|(_, v)| v.is_some());
+        if let (Some((_, Some(v))), None) = (set.next(), set.next()) {
+            if v.is_finite() && *v > 0.0 {
+                return Ok(());
+            }
+        }
+        let given: Vec<(&str, f64)> = all
+            .into_iter()
+            .filter_map(|(n, v)| v.map(|v| (n, v)))
+            .collect();
         match given.as_slice() {
             [(name, v)] => whirl_core::error::require_positive(&format!("{field}.{name}"), *v),
             [] => Err(Error::invalid(

@@ -43,7 +43,7 @@
 
 use faer::reborrow::ReborrowMut;
 use faer::{Mat, MatMut, MatRef};
-use whirl_core::Model;
+use whirl_core::{HarmonicLoad, Model};
 
 /// The kind of basis function of block `b`: 0 constant, `2k - 1` cos(k w t), `2k` sin(k w t).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -436,6 +436,8 @@ pub struct HbSystem {
     /// (`nl_coupling`); see [`HbSystem::dof_blocks`].
     static_coupling: Vec<bool>,
     nl_coupling: Vec<bool>,
+    /// `P F` may be taken from the harmonic loads ([`HbSystem::refresh_with_loads`]).
+    forcing_from_loads: bool,
 }
 
 impl HbSystem {
@@ -470,6 +472,7 @@ impl HbSystem {
             pat2: Vec::with_capacity(n * n),
             static_coupling: vec![true; n * n],
             nl_coupling: vec![false; n * n],
+            forcing_from_loads: false,
             basis,
             model: model.clone_box(),
             omega,
@@ -546,10 +549,73 @@ impl HbSystem {
     }
 
     /// Replaces the model and fundamental and reassembles `A(w)` and `P F`. Allocates only in
-    /// [`Model::time_invariant_part`] for a time-varying model.
+    /// [`Model::time_invariant_part`] for a time-varying model and in the check of
+    /// [`HbSystem::refresh_with_loads`].
     pub fn set_model(&mut self, model: Box<dyn Model>, omega: f64) {
         self.model = model;
         self.refresh(omega);
+        // Can `P F` come from the model's harmonic loads? Only if they give the sampled
+        // projection (to round-off) here.
+        self.forcing_from_loads = false;
+        if let Ok(loads) = self.model.harmonic_loads() {
+            let sampled = std::mem::take(&mut self.f_hat);
+            let mut from_loads = vec![0.0; sampled.len()];
+            let scale = sampled.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            self.forcing_from_loads = self.project_loads(&loads, &mut from_loads)
+                && sampled
+                    .iter()
+                    .zip(&from_loads)
+                    .all(|(a, b)| (a - b).abs() <= 1e-12 * scale);
+            self.f_hat = sampled;
+        }
+    }
+
+    /// `P F` of the harmonic loads `loads` at the fundamental into `f` (zeroed first): the
+    /// load at k w is `fc` in block cos k and `fs` in block sin k (exact: no sampling); loads
+    /// above H are dropped, as the projection drops them. False when a load is not at an
+    /// integer multiple of the fundamental.
+    fn project_loads(&self, loads: &[HarmonicLoad], f: &mut [f64]) -> bool {
+        let n = self.n;
+        f.fill(0.0);
+        for l in loads {
+            let r = l.omega / self.omega;
+            let k = r.round();
+            if !(k >= 0.0 && (r - k).abs() <= 1e-9 * r.max(1.0)) {
+                return false;
+            }
+            let k = k as usize;
+            if k > self.basis.harmonics {
+                continue;
+            }
+            if k == 0 {
+                for i in 0..n {
+                    f[i] += l.fc[i];
+                }
+            } else {
+                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+                for i in 0..n {
+                    f[ic + i] += l.fc[i];
+                    f[is + i] += l.fs[i];
+                }
+            }
+        }
+        true
+    }
+
+    /// As [`HbSystem::refresh`] with the model's harmonic loads `loads` at hand: `P F` from
+    /// them without sampling the forcing when [`HbSystem::set_model`] found that they give it.
+    pub fn refresh_with_loads(&mut self, omega: f64, loads: &[HarmonicLoad]) {
+        if !self.forcing_from_loads {
+            return self.refresh(omega);
+        }
+        self.omega = omega;
+        self.refresh_matrices();
+        let mut f = std::mem::take(&mut self.f_hat);
+        let exact = self.project_loads(loads, &mut f);
+        self.f_hat = f;
+        if !exact {
+            self.sample_forcing();
+        }
     }
 
     /// The model, to change it in place (then [`HbSystem::refresh`]).
@@ -560,8 +626,25 @@ impl HbSystem {
     /// Reassembles `A(w)` and `P F` for the current model at fundamental `omega` (after the
     /// model changed in place, or to move the fundamental).
     pub fn refresh(&mut self, omega: f64) {
-        let n = self.n;
         self.omega = omega;
+        self.refresh_matrices();
+        self.sample_forcing();
+    }
+
+    /// `P F` by sampling the forcing over a period.
+    fn sample_forcing(&mut self) {
+        let n = self.n;
+        for j in 0..self.basis.samples {
+            let t = self.t(j);
+            self.model.forcing(t, &mut self.f_t[j * n..(j + 1) * n]);
+        }
+        self.f_hat.fill(0.0);
+        self.basis.project_add(n, &self.f_t, 1.0, &mut self.f_hat);
+    }
+
+    /// The matrix part of [`HbSystem::refresh`] at the current `omega`.
+    fn refresh_matrices(&mut self) {
+        let (n, omega) = (self.n, self.omega);
         self.time_varying = !self.model.is_time_invariant();
         self.nonlinear = !self.model.is_linear();
         // Time-invariant part, directly.
@@ -626,13 +709,6 @@ impl HbSystem {
                 }
             }
         }
-        // Forcing.
-        for j in 0..self.basis.samples {
-            let t = self.t(j);
-            self.model.forcing(t, &mut self.f_t[j * n..(j + 1) * n]);
-        }
-        self.f_hat.fill(0.0);
-        self.basis.project_add(n, &self.f_t, 1.0, &mut self.f_hat);
     }
 
     /// `r = R(x)`.

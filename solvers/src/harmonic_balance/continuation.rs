@@ -121,6 +121,17 @@ pub struct Branch {
     pub notes: Vec<String>,
 }
 
+/// The chord corrector refreshes its matrix at an iterate whose residual fell by less than this
+/// factor in one iteration (a Newton step would square it).
+const CHORD_RATE: f64 = 0.25;
+
+/// The step grows after a corrector that needed at most this many chord iterations.
+const CHORD_GROW_ITERATIONS: usize = 3;
+
+/// After a corrector of at most this many iterations the (Broyden-updated) matrix it used
+/// gives the tangent and the next chord; after a slower one they get a fresh matrix.
+const REUSE_ITERATIONS: usize = 3;
+
 /// The HB system that follows the parameter.
 pub struct Tracker<'a> {
     pub family: &'a dyn ParameterFamily,
@@ -138,11 +149,13 @@ impl Tracker<'_> {
         // Unknown until the move succeeds: a failure below leaves no half-moved state behind.
         self.lambda = f64::NAN;
         if self.family.update(self.sys.model_mut(), lambda)? {
-            let f = fundamental::locked_fundamental(
-                &fundamental::sources(self.sys.model())?,
+            // The loads give the sources and (see `HbSystem::refresh_with_loads`) P F.
+            let loads = self.sys.model().harmonic_loads()?;
+            let w = fundamental::locked_omega(
+                &fundamental::sources_with(self.sys.model(), &loads)?,
                 &self.reference,
             )?;
-            self.sys.refresh(f.omega);
+            self.sys.refresh_with_loads(w, &loads);
         } else {
             let m = self.family.at(lambda)?;
             let f = fundamental::locked_fundamental(
@@ -165,6 +178,35 @@ struct Work {
     /// The blocks of `ext` (see [`border_blocks`]) and a flag per label.
     labels: Vec<usize>,
     touched: Vec<bool>,
+    /// The last corrector step (scaled unknowns), for the Broyden update.
+    delta: Vec<f64>,
+}
+
+/// Broyden's ("good") rank-one update of the stored bordered rows after a corrector step
+/// `w.delta` that left the residual `w.r`: the stored rows `A` (see [`bordered_after_residual`])
+/// solved `A delta = -r_old / s_x`, so the secant condition `A' delta = (r - r_old) / s_x` gives
+/// `A' = A + (r / s_x) delta^T / (delta^T delta)`. Entries between blocks of `w.labels` are
+/// left alone (the update stays block-diagonal; the arc-length row is linear and exact).
+fn broyden_update(w: &mut Work, sx: f64) {
+    let nd = w.r.len();
+    let dd: f64 = w.delta.iter().map(|d| d * d).sum();
+    if dd == 0.0 || !dd.is_finite() {
+        return;
+    }
+    for j in 0..=nd {
+        let dj = w.delta[j];
+        if dj == 0.0 {
+            continue;
+        }
+        let f = dj / (dd * sx);
+        let lj = w.labels[j];
+        for i in 0..nd {
+            let ri = w.r[i];
+            if ri != 0.0 && w.labels[i] == lj {
+                w.ext[(i, j)] += ri * f;
+            }
+        }
+    }
 }
 
 /// Labels the unknowns of the bordered system in `w.ext` with its uncoupled blocks: the DOF
@@ -188,11 +230,8 @@ fn border_blocks(sys: &HbSystem, w: &mut Work) {
 }
 
 /// Fills `w.ext` with the bordered Jacobian at (x, lambda) with last row `t`, and `w.r` with
-/// R(x, lambda) (unscaled). In the scaled unknowns the first nd rows are
-/// `[J s_x, R_lambda s_l] / s_R`; they are stored times `s_R / s_x`, as `[J, R_lambda s_l / s_x]`
-/// (a row scaling: the same solution, and J goes into `w.ext` without a copy), so their
-/// right-hand sides are divided by `s_x` instead of `s_R`. Leaves the tracker at lambda. The
-/// corrector's later iterations keep this `R_lambda` column (a chord in lambda).
+/// R(x, lambda) (unscaled): moves the tracker to lambda, evaluates the residual there and then
+/// [`bordered_after_residual`] (which leaves the tracker at lambda + h).
 #[allow(clippy::too_many_arguments)]
 fn bordered(
     tr: &mut Tracker<'_>,
@@ -203,22 +242,55 @@ fn bordered(
     sx: f64,
     sl: f64,
 ) -> Result<()> {
+    tr.set(lambda)?;
+    tr.sys.residual(x, &mut w.r);
+    bordered_after_residual(tr, w, x, lambda, t, sx, sl)
+}
+
+/// As [`bordered`] when the tracker is at lambda and `w.r` already holds R(x, lambda) from the
+/// last residual evaluation (a converged corrector iterate): the Jacobian reuses its samples.
+/// In the scaled unknowns the first nd rows are `[J s_x, R_lambda s_l] / s_R`; they are stored
+/// times `s_R / s_x`, as `[J, R_lambda s_l / s_x]` (a row scaling: the same solution, and J
+/// goes into `w.ext` without a copy), so their right-hand sides are divided by `s_x` instead
+/// of `s_R` (see [`rescale_bordered`] when `s_x` changes). `R_lambda` is a forward difference
+/// (h ~ sqrt(eps) relative: truncation and round-off both ~1e-8 relative, ample for a Jacobian
+/// column) from one more residual at lambda + h, where the tracker is left.
+#[allow(clippy::too_many_arguments)]
+fn bordered_after_residual(
+    tr: &mut Tracker<'_>,
+    w: &mut Work,
+    x: &[f64],
+    lambda: f64,
+    t: &[f64],
+    sx: f64,
+    sl: f64,
+) -> Result<()> {
     let nd = x.len();
-    // R_lambda by a forward difference (h ~ sqrt(eps) relative: truncation and round-off both
-    // ~1e-8 relative, ample for a Jacobian column), from R(x, lambda + h) and the R(x, lambda)
-    // the Jacobian evaluation gives: two parameter moves, two residuals.
+    debug_assert_eq!(tr.lambda, lambda);
+    tr.sys
+        .jacobian_after_residual(w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
     let h = 1e-8 * lambda.abs().max(1e-3 * sl);
     tr.set(lambda + h)?;
     tr.sys.residual(x, &mut w.rp);
-    tr.set(lambda)?;
-    tr.sys
-        .residual_jacobian(x, &mut w.r, w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
     for i in 0..nd {
         w.ext[(i, nd)] = (w.rp[i] - w.r[i]) / h * sl / sx;
     }
     set_border_row(w, t);
     border_blocks(&tr.sys, w);
     Ok(())
+}
+
+/// Re-expresses the stored bordered matrix (see [`bordered_after_residual`]) for a new
+/// coefficient scale `sx_new` and last row `t`: only the `R_lambda` column depends on `s_x`.
+fn rescale_bordered(tr: &Tracker<'_>, w: &mut Work, sx_old: f64, sx_new: f64, t: &[f64]) {
+    let nd = t.len() - 1;
+    if sx_new != sx_old {
+        for i in 0..nd {
+            w.ext[(i, nd)] *= sx_old / sx_new;
+        }
+    }
+    set_border_row(w, t);
+    border_blocks(&tr.sys, w);
 }
 
 /// The bordered matrix's last row, `t`.
@@ -300,17 +372,20 @@ pub fn continue_branch(
         lu: Lu::new(nd + 1, lu),
         labels: vec![0; nd + 1],
         touched: vec![false; nd + 1],
+        delta: vec![0.0; nd + 1],
     };
     let mut t = vec![0.0; nd + 1];
     let mut t_old = vec![0.0; nd + 1];
     t_old[nd] = dir;
     let mut x = x0;
     let mut lambda = start;
+    tr.set(start)?;
+    let omega_start = tr.sys.omega();
     tangent(tr, &mut w, &x, lambda, &t_old.clone(), &mut t, sx, sl)?;
     let mut branch = Branch {
         points: vec![BranchPoint {
             parameter: start,
-            fundamental: tr.sys.omega(),
+            fundamental: omega_start,
             x: x.clone(),
             iterations: 0,
             tangent_parameter: t[nd],
@@ -319,25 +394,47 @@ pub fn continue_branch(
         complete: false,
         notes: Vec::new(),
     };
+    // `w.ext` holds the bordered matrix of the last accepted point with its tangent as last
+    // row: the chord matrix of the next corrector (`chord_at_point`; false after a corrector
+    // that refreshed it at one of its iterates or a rejected step).
+    rescale_bordered(tr, &mut w, sx, sx, &t);
+    let mut chord_at_point = true;
+    // The previous accepted point (x, lambda), for the predictor's curvature.
+    let mut previous: Option<(Vec<f64>, f64)> = None;
     let mut y_pred = vec![0.0; nd + 1];
     let mut xc = vec![0.0; nd];
     let mut t_new = vec![0.0; nd + 1];
     let mut last_error = String::new();
     while branch.points.len() < params.max_points {
+        // Predictor: along the tangent, plus the curvature of the parabola through the
+        // previous point (y(-d) = y_prev) once there is one: an error O(ds^3), not O(ds^2).
         for i in 0..nd {
             y_pred[i] = x[i] / sx + ds * t[i];
         }
         y_pred[nd] = lambda / sl + ds * t[nd];
-        // Corrector.
+        if let Some((xp, lp)) = &previous {
+            let d2: f64 = (0..nd)
+                .map(|i| (xp[i] - x[i]) / sx)
+                .chain(std::iter::once((lp - lambda) / sl))
+                .map(|v| v * v)
+                .sum();
+            let d = d2.sqrt();
+            if d > 0.0 {
+                let f = ds * ds / d2;
+                for i in 0..nd {
+                    y_pred[i] += f * ((xp[i] - x[i]) / sx + d * t[i]);
+                }
+                y_pred[nd] += f * ((lp - lambda) / sl + d * t[nd]);
+            }
+        }
+        // Corrector: chord iterations on the bordered matrix of the last point, refreshed at
+        // the current iterate when the residual falls by less than CHORD_RATE per iteration.
         xc.iter_mut().zip(&y_pred).for_each(|(a, b)| *a = b * sx);
         let mut lc = y_pred[nd] * sl;
         let mut converged = None;
+        let mut prev_rel = f64::INFINITY;
         for it in 0..=params.corrector_iterations {
-            // The first iterate gets the whole bordered matrix (R_lambda column included); a
-            // later one its residual first, and the Jacobian only if it has not converged (the
-            // tangent at a converged point then uses the previous iterate's matrix, one Newton
-            // step away).
-            let evaluated = if it == 0 {
+            let evaluated = if it == 0 && !chord_at_point {
                 bordered(tr, &mut w, &xc, lc, &t, sx, sl)
             } else {
                 tr.set(lc).map(|()| tr.sys.residual(&xc, &mut w.r))
@@ -361,12 +458,17 @@ pub fn continue_branch(
                 );
                 break;
             }
-            if it > 0 {
-                tr.sys
-                    .jacobian_after_residual(w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
-                set_border_row(&mut w, &t);
-                border_blocks(&tr.sys, &mut w);
+            if rel > CHORD_RATE * prev_rel {
+                if let Err(e) = bordered_after_residual(tr, &mut w, &xc, lc, &t, sx, sl) {
+                    last_error = e.to_string();
+                    break;
+                }
+                chord_at_point = false;
+            } else if it > 0 {
+                broyden_update(&mut w, sx);
+                chord_at_point = false;
             }
+            prev_rel = rel;
             // Rows 0..nd of the bordered system are stored times s_R / s_x (see `bordered`).
             for i in 0..nd {
                 w.rhs[i] = -w.r[i] / sx;
@@ -387,10 +489,19 @@ pub fn continue_branch(
                 xc[i] += w.rhs[i] * sx;
             }
             lc += w.rhs[nd] * sl;
+            w.delta.copy_from_slice(&w.rhs);
         }
+        // At a converged iterate: its bordered matrix (the last residual's samples, row t)
+        // gives the tangent and, with the tangent as last row, the next chord matrix.
+        let mut omega_c = 0.0;
         let accepted = match converged {
             Some(it) => {
-                // The converged iterate's bordered Jacobian (row t) is the tangent's matrix.
+                omega_c = tr.sys.omega();
+                if it > REUSE_ITERATIONS {
+                    bordered_after_residual(tr, &mut w, &xc, lc, &t, sx, sl)?;
+                } else if it > 0 {
+                    broyden_update(&mut w, sx);
+                }
                 tangent_from_bordered(&mut w, lc, &mut t_new)?;
                 let cos: f64 = t.iter().zip(&t_new).map(|(a, b)| a * b).sum();
                 if cos < 0.9 && ds > ds_min {
@@ -403,6 +514,8 @@ pub fn continue_branch(
             None => None,
         };
         let Some(it) = accepted else {
+            // The chord matrix is no longer the last point's.
+            chord_at_point = false;
             ds *= 0.5;
             if ds < ds_min {
                 let p = branch.points.last().map_or(start, |p| p.parameter);
@@ -421,12 +534,19 @@ pub fn continue_branch(
             }
             continue;
         };
-        if it <= 3 {
+        if it <= CHORD_GROW_ITERATIONS {
             ds = (ds * 1.5).min(ds_max);
         }
         let prev_lambda = lambda;
         let prev_x = std::mem::replace(&mut x, xc.clone());
         lambda = lc;
+        match &mut previous {
+            Some((xp, lp)) => {
+                xp.copy_from_slice(&prev_x);
+                *lp = prev_lambda;
+            }
+            None => previous = Some((prev_x.clone(), prev_lambda)),
+        }
         if t_new[nd] * t[nd] < 0.0 {
             branch.turning_points.push(branch.points.len());
         }
@@ -434,6 +554,7 @@ pub fn continue_branch(
         // The coefficient scale follows the largest amplitude met so far (the tangent is
         // re-expressed in the new scaling), so a resonance peak does not cost a thousand steps.
         let amp = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        let sx_old = sx;
         if amp > sx {
             for ti in t.iter_mut().take(nd) {
                 *ti *= sx / amp;
@@ -442,6 +563,8 @@ pub fn continue_branch(
             let nrm = norm(&t);
             t.iter_mut().for_each(|ti| *ti /= nrm);
         }
+        rescale_bordered(tr, &mut w, sx_old, sx, &t);
+        chord_at_point = true;
         // Past the end: land exactly on `stop` by a Newton solve from the interpolation.
         if dir * (lambda - stop) >= 0.0 {
             let a = (stop - prev_lambda) / (lambda - prev_lambda);
@@ -474,10 +597,9 @@ pub fn continue_branch(
             branch.complete = true;
             return Ok(branch);
         }
-        tr.set(lambda)?;
         branch.points.push(BranchPoint {
             parameter: lambda,
-            fundamental: tr.sys.omega(),
+            fundamental: omega_c,
             x: x.clone(),
             iterations: it,
             tangent_parameter: t[nd],

@@ -6,7 +6,7 @@
 //! their greatest common divisor (spin 870 rpm and base 290 rpm give 290 rpm; spin 1000 rpm and
 //! base 500 rpm give 500 rpm). Anything else is quasi-periodic and rejected, naming the pair.
 
-use whirl_core::{units, Error, Model, Result};
+use whirl_core::{units, Error, HarmonicLoad, Model, Result};
 
 /// Relative tolerance on a frequency ratio being the rational `p/q`.
 pub const RATIO_TOLERANCE: f64 = 1e-8;
@@ -39,6 +39,11 @@ impl Fundamental {
 /// non-zero amplitude, which also drives time-varying matrices. A non-harmonic excitation is an
 /// error: it is not periodic.
 pub fn sources(model: &dyn Model) -> Result<Vec<Source>> {
+    sources_with(model, &model.harmonic_loads()?)
+}
+
+/// As [`sources`], with the model's harmonic loads already at hand.
+pub fn sources_with(model: &dyn Model, loads: &[HarmonicLoad]) -> Result<Vec<Source>> {
     let mut out: Vec<Source> = Vec::new();
     let mut push = |name: String, omega: f64| {
         if omega > 0.0 && !out.iter().any(|s| s.name == name) {
@@ -60,7 +65,7 @@ pub fn sources(model: &dyn Model) -> Result<Vec<Source>> {
             }
         }
     }
-    for l in model.harmonic_loads()? {
+    for l in loads {
         if l.omega > 0.0 && l.harmonic > 0 && l.fc.iter().chain(&l.fs).any(|v| *v != 0.0) {
             push(l.source.clone(), l.omega / l.harmonic as f64);
         }
@@ -166,9 +171,23 @@ pub fn fundamental(
 /// The fundamental of `sources` when each must stay the multiple `reference` says (along a
 /// continuation): `w = sources[0] / multiples[0]`, and every other source is checked.
 pub fn locked_fundamental(sources: &[Source], reference: &Fundamental) -> Result<Fundamental> {
-    let names: Vec<&str> = reference.sources.iter().map(|s| s.name.as_str()).collect();
-    let now: Vec<&str> = sources.iter().map(|s| s.name.as_str()).collect();
-    if names != now {
+    Ok(Fundamental {
+        omega: locked_omega(sources, reference)?,
+        sources: sources.to_vec(),
+        multiples: reference.multiples.clone(),
+    })
+}
+
+/// The fundamental of [`locked_fundamental`] alone (nothing allocated unless it fails).
+pub fn locked_omega(sources: &[Source], reference: &Fundamental) -> Result<f64> {
+    let same = sources.len() == reference.sources.len()
+        && sources
+            .iter()
+            .zip(&reference.sources)
+            .all(|(a, b)| a.name == b.name);
+    if !same {
+        let names: Vec<&str> = reference.sources.iter().map(|s| s.name.as_str()).collect();
+        let now: Vec<&str> = sources.iter().map(|s| s.name.as_str()).collect();
         return Err(Error::not_applicable(
             "harmonic_balance",
             format!(
@@ -194,11 +213,7 @@ pub fn locked_fundamental(sources: &[Source], reference: &Fundamental) -> Result
             ));
         }
     }
-    Ok(Fundamental {
-        omega: w,
-        sources: sources.to_vec(),
-        multiples: reference.multiples.clone(),
-    })
+    Ok(w)
 }
 
 #[cfg(test)]
