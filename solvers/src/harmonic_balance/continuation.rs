@@ -128,10 +128,6 @@ const CHORD_RATE: f64 = 0.25;
 /// The step grows after a corrector that needed at most this many chord iterations.
 const CHORD_GROW_ITERATIONS: usize = 3;
 
-/// After a corrector of at most this many iterations the (Broyden-updated) matrix it used
-/// gives the tangent and the next chord; after a slower one they get a fresh matrix.
-const REUSE_ITERATIONS: usize = 3;
-
 /// The HB system that follows the parameter.
 pub struct Tracker<'a> {
     pub family: &'a dyn ParameterFamily,
@@ -252,7 +248,7 @@ fn bordered(
 /// In the scaled unknowns the first nd rows are `[J s_x, R_lambda s_l] / s_R`; they are stored
 /// times `s_R / s_x`, as `[J, R_lambda s_l / s_x]` (a row scaling: the same solution, and J
 /// goes into `w.ext` without a copy), so their right-hand sides are divided by `s_x` instead
-/// of `s_R` (see [`rescale_bordered`] when `s_x` changes). `R_lambda` is a forward difference
+/// of `s_R`. `R_lambda` is a forward difference
 /// (h ~ sqrt(eps) relative: truncation and round-off both ~1e-8 relative, ample for a Jacobian
 /// column) from one more residual at lambda + h, where the tracker is left.
 #[allow(clippy::too_many_arguments)]
@@ -278,19 +274,6 @@ fn bordered_after_residual(
     set_border_row(w, t);
     border_blocks(&tr.sys, w);
     Ok(())
-}
-
-/// Re-expresses the stored bordered matrix (see [`bordered_after_residual`]) for a new
-/// coefficient scale `sx_new` and last row `t`: only the `R_lambda` column depends on `s_x`.
-fn rescale_bordered(tr: &Tracker<'_>, w: &mut Work, sx_old: f64, sx_new: f64, t: &[f64]) {
-    let nd = t.len() - 1;
-    if sx_new != sx_old {
-        for i in 0..nd {
-            w.ext[(i, nd)] *= sx_old / sx_new;
-        }
-    }
-    set_border_row(w, t);
-    border_blocks(&tr.sys, w);
 }
 
 /// The bordered matrix's last row, `t`.
@@ -394,37 +377,39 @@ pub fn continue_branch(
         complete: false,
         notes: Vec::new(),
     };
-    // `w.ext` holds the bordered matrix of the last accepted point with its tangent as last
-    // row: the chord matrix of the next corrector (`chord_at_point`; false after a corrector
-    // that refreshed it at one of its iterates or a rejected step).
-    rescale_bordered(tr, &mut w, sx, sx, &t);
-    let mut chord_at_point = true;
-    // The previous accepted point (x, lambda), for the predictor's curvature.
-    let mut previous: Option<(Vec<f64>, f64)> = None;
+    // The previous accepted point (x, lambda) and its tangent, for the predictor.
+    let mut previous: Option<(Vec<f64>, f64, Vec<f64>)> = None;
     let mut y_pred = vec![0.0; nd + 1];
     let mut xc = vec![0.0; nd];
     let mut t_new = vec![0.0; nd + 1];
     let mut last_error = String::new();
     while branch.points.len() < params.max_points {
-        // Predictor: along the tangent, plus the curvature of the parabola through the
-        // previous point (y(-d) = y_prev) once there is one: an error O(ds^3), not O(ds^2).
+        // Predictor: the cubic through the previous point and this one with their tangents
+        // (Hermite, in the arc length s, extrapolated to ds: an error O(ds^4) where the
+        // tangent alone leaves O(ds^2)); along the tangent at the first point.
         for i in 0..nd {
             y_pred[i] = x[i] / sx + ds * t[i];
         }
         y_pred[nd] = lambda / sl + ds * t[nd];
-        if let Some((xp, lp)) = &previous {
-            let d2: f64 = (0..nd)
-                .map(|i| (xp[i] - x[i]) / sx)
-                .chain(std::iter::once((lp - lambda) / sl))
-                .map(|v| v * v)
-                .sum();
-            let d = d2.sqrt();
-            if d > 0.0 {
-                let f = ds * ds / d2;
-                for i in 0..nd {
-                    y_pred[i] += f * ((xp[i] - x[i]) / sx + d * t[i]);
+        if let Some((xp, lp, tp)) = &previous {
+            // y_prev - y in the current scaling, its length d (~ the arc length back).
+            let back = |i: usize| {
+                if i < nd {
+                    (xp[i] - x[i]) / sx
+                } else {
+                    (lp - lambda) / sl
                 }
-                y_pred[nd] += f * ((lp - lambda) / sl + d * t[nd]);
+            };
+            let d = (0..=nd).map(|i| back(i) * back(i)).sum::<f64>().sqrt();
+            if d > 0.0 {
+                // p(s) = y + s t + a s^2 + b s^3 with p(-d) = y_prev, p'(-d) = t_prev.
+                let (r, r2) = (ds / d, (ds / d) * (ds / d));
+                for (i, yi) in y_pred.iter_mut().enumerate() {
+                    let ai = back(i) + d * t[i];
+                    let bi = d * (tp[i] - t[i]);
+                    // a s^2 = (3A + dB) (s/d)^2, b s^3 = (B d + 2A) (s/d)^3.
+                    *yi += (3.0 * ai + bi) * r2 + (bi + 2.0 * ai) * r2 * r;
+                }
             }
         }
         // Corrector: chord iterations on the bordered matrix of the last point, refreshed at
@@ -434,7 +419,7 @@ pub fn continue_branch(
         let mut converged = None;
         let mut prev_rel = f64::INFINITY;
         for it in 0..=params.corrector_iterations {
-            let evaluated = if it == 0 && !chord_at_point {
+            let evaluated = if it == 0 {
                 bordered(tr, &mut w, &xc, lc, &t, sx, sl)
             } else {
                 tr.set(lc).map(|()| tr.sys.residual(&xc, &mut w.r))
@@ -463,10 +448,8 @@ pub fn continue_branch(
                     last_error = e.to_string();
                     break;
                 }
-                chord_at_point = false;
             } else if it > 0 {
                 broyden_update(&mut w, sx);
-                chord_at_point = false;
             }
             prev_rel = rel;
             // Rows 0..nd of the bordered system are stored times s_R / s_x (see `bordered`).
@@ -497,9 +480,7 @@ pub fn continue_branch(
         let accepted = match converged {
             Some(it) => {
                 omega_c = tr.sys.omega();
-                if it > REUSE_ITERATIONS {
-                    bordered_after_residual(tr, &mut w, &xc, lc, &t, sx, sl)?;
-                } else if it > 0 {
+                if it > 0 {
                     broyden_update(&mut w, sx);
                 }
                 tangent_from_bordered(&mut w, lc, &mut t_new)?;
@@ -514,8 +495,6 @@ pub fn continue_branch(
             None => None,
         };
         let Some(it) = accepted else {
-            // The chord matrix is no longer the last point's.
-            chord_at_point = false;
             ds *= 0.5;
             if ds < ds_min {
                 let p = branch.points.last().map_or(start, |p| p.parameter);
@@ -541,11 +520,12 @@ pub fn continue_branch(
         let prev_x = std::mem::replace(&mut x, xc.clone());
         lambda = lc;
         match &mut previous {
-            Some((xp, lp)) => {
+            Some((xp, lp, tp)) => {
                 xp.copy_from_slice(&prev_x);
                 *lp = prev_lambda;
+                tp.copy_from_slice(&t);
             }
-            None => previous = Some((prev_x.clone(), prev_lambda)),
+            None => previous = Some((prev_x.clone(), prev_lambda, t.clone())),
         }
         if t_new[nd] * t[nd] < 0.0 {
             branch.turning_points.push(branch.points.len());
@@ -554,17 +534,17 @@ pub fn continue_branch(
         // The coefficient scale follows the largest amplitude met so far (the tangent is
         // re-expressed in the new scaling), so a resonance peak does not cost a thousand steps.
         let amp = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-        let sx_old = sx;
         if amp > sx {
-            for ti in t.iter_mut().take(nd) {
-                *ti *= sx / amp;
+            let tp = &mut previous.as_mut().expect("set above").2;
+            for v in [&mut t, tp] {
+                for ti in v.iter_mut().take(nd) {
+                    *ti *= sx / amp;
+                }
+                let nrm = norm(v);
+                v.iter_mut().for_each(|ti| *ti /= nrm);
             }
             sx = amp;
-            let nrm = norm(&t);
-            t.iter_mut().for_each(|ti| *ti /= nrm);
         }
-        rescale_bordered(tr, &mut w, sx_old, sx, &t);
-        chord_at_point = true;
         // Past the end: land exactly on `stop` by a Newton solve from the interpolation.
         if dir * (lambda - stop) >= 0.0 {
             let a = (stop - prev_lambda) / (lambda - prev_lambda);
