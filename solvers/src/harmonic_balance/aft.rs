@@ -63,6 +63,20 @@ fn kind(b: usize) -> (Kind, usize) {
     }
 }
 
+/// One block pair of [`Basis::add_galerkin`]: `sum_j phi_rb(t_j) G(t_j) phi_cb^(deriv)(t_j)`
+/// = `coef w^deriv (alpha G_lo + beta G_hi)` from the DFT sums of G (sine sums when `use_s`).
+#[derive(Clone, Copy, Debug)]
+struct GalerkinTerm {
+    rb: u32,
+    cb: u32,
+    lo: u32,
+    hi: u32,
+    use_s: bool,
+    alpha: f64,
+    beta: f64,
+    coef: f64,
+}
+
 /// The Fourier tables: `N` samples, `H` harmonics.
 #[derive(Clone, Debug)]
 pub struct Basis {
@@ -74,10 +88,22 @@ pub struct Basis {
     phi_t: Vec<f64>,
     /// `dphi_t[b * N + j]`: its time derivative divided by w.
     dphi_t: Vec<f64>,
+    /// The block pairs of the Galerkin matrices of `G q`, `G q'`, `G q''` (built once).
+    galerkin: [Vec<GalerkinTerm>; 3],
 }
 
 impl Basis {
     pub fn new(harmonics: usize, samples: usize) -> Self {
+        let mut b = Self::fourier(harmonics, samples);
+        for deriv in 0..3 {
+            b.galerkin[deriv] = b.galerkin_terms(deriv as u32);
+        }
+        b
+    }
+
+    /// The sample tables alone: no Galerkin terms ([`Basis::add_galerkin`] needs
+    /// [`Basis::new`]).
+    fn fourier(harmonics: usize, samples: usize) -> Self {
         let n = samples as f64;
         let (sin, cos) = (0..samples)
             .map(|r| (2.0 * std::f64::consts::PI * r as f64 / n).sin_cos())
@@ -89,6 +115,7 @@ impl Basis {
             sin,
             phi_t: Vec::new(),
             dphi_t: Vec::new(),
+            galerkin: Default::default(),
         };
         let nb = b.blocks();
         b.phi_t = (0..nb * samples)
@@ -98,6 +125,48 @@ impl Basis {
             .map(|i| b.dphi(i / samples, i % samples))
             .collect();
         b
+    }
+
+    /// The block pairs of [`Basis::add_galerkin`] for derivative `deriv` of the column basis
+    /// function: `phi_rb phi_cb^(deriv)` is a sum of two harmonics `lo = |k - l|`, `hi = k + l`
+    /// of the product, with the factor the derivative brings (w^deriv apart).
+    fn galerkin_terms(&self, deriv: u32) -> Vec<GalerkinTerm> {
+        let sgn = |d: isize| d.signum() as f64;
+        let mut out = Vec::new();
+        for rb in 0..self.blocks() {
+            let (rk, k) = kind(rb);
+            for cb in 0..self.blocks() {
+                let (ck0, l) = kind(cb);
+                let lf = l as f64;
+                // The deriv-th derivative of the column basis function: a factor and a kind.
+                let (ck, fac) = match (deriv, ck0) {
+                    (0, c) => (c, 1.0),
+                    (_, _) if l == 0 => continue,
+                    (1, Kind::Cos) => (Kind::Sin, -lf),
+                    (1, Kind::Sin) => (Kind::Cos, lf),
+                    (_, c) => (c, -lf * lf),
+                };
+                let d = k as isize - l as isize;
+                // sum_j phi_row G phi_col = (alpha G_lo + beta G_hi) / 2, each from gc or gs.
+                let (use_s, alpha, beta) = match (rk, ck) {
+                    (Kind::Cos, Kind::Cos) => (false, 1.0, 1.0),
+                    (Kind::Sin, Kind::Sin) => (false, 1.0, -1.0),
+                    (Kind::Cos, Kind::Sin) => (true, -sgn(d), 1.0),
+                    (Kind::Sin, Kind::Cos) => (true, sgn(d), 1.0),
+                };
+                out.push(GalerkinTerm {
+                    rb: rb as u32,
+                    cb: cb as u32,
+                    lo: d.unsigned_abs() as u32,
+                    hi: (k + l) as u32,
+                    use_s,
+                    alpha,
+                    beta,
+                    coef: 0.5 * self.weight(rb) * fac,
+                });
+            }
+        }
+        out
     }
     /// Number of blocks, 2H + 1.
     pub fn blocks(&self) -> usize {
@@ -272,45 +341,38 @@ impl Basis {
         if entries.is_empty() {
             return;
         }
-        let sgn = |d: isize| d.signum() as f64;
-        for rb in 0..self.blocks() {
-            let (rk, k) = kind(rb);
-            let wt = scale * self.weight(rb);
-            for cb in 0..self.blocks() {
-                let (ck0, l) = kind(cb);
-                let lw = l as f64 * omega;
-                // The deriv-th derivative of the column basis function: a factor and a kind.
-                let (ck, fac) = match (deriv, ck0) {
-                    (0, c) => (c, 1.0),
-                    (_, _) if l == 0 => continue,
-                    (1, Kind::Cos) => (Kind::Sin, -lw),
-                    (1, Kind::Sin) => (Kind::Cos, lw),
-                    (_, c) => (c, -lw * lw),
-                };
-                let d = k as isize - l as isize;
-                let (lo, hi) = (d.unsigned_abs(), k + l);
-                // sum_j phi_row G phi_col = (alpha G_lo + beta G_hi) / 2, each from gc or gs.
-                let (use_s, alpha, beta) = match (rk, ck) {
-                    (Kind::Cos, Kind::Cos) => (false, 1.0, 1.0),
-                    (Kind::Sin, Kind::Sin) => (false, 1.0, -1.0),
-                    (Kind::Cos, Kind::Sin) => (true, -sgn(d), 1.0),
-                    (Kind::Sin, Kind::Cos) => (true, sgn(d), 1.0),
-                };
-                let g = if use_s { gs } else { gc };
-                let (glo, ghi) = (&g[lo * nn..(lo + 1) * nn], &g[hi * nn..(hi + 1) * nn]);
-                let f = 0.5 * wt * fac;
-                if f == 0.0 {
-                    continue;
-                }
-                for &e in entries {
-                    let v = alpha * glo[e] + beta * ghi[e];
-                    if v != 0.0 {
-                        out[(rb * n + e % n, cb * n + e / n)] += f * v;
-                    }
+        let wpow = scale * omega.powi(deriv as i32);
+        if wpow == 0.0 {
+            return;
+        }
+        for term in &self.galerkin[deriv as usize] {
+            let g = if term.use_s { gs } else { gc };
+            let (lo, hi) = (term.lo as usize * nn, term.hi as usize * nn);
+            let (glo, ghi) = (&g[lo..lo + nn], &g[hi..hi + nn]);
+            let f = term.coef * wpow;
+            let (r0, c0) = (term.rb as usize * n, term.cb as usize * n);
+            for &e in entries {
+                let v = term.alpha * glo[e] + term.beta * ghi[e];
+                if v != 0.0 {
+                    out[(r0 + e % n, c0 + e / n)] += f * v;
                 }
             }
         }
     }
+}
+
+/// The entries `e` of the `nn`-entry matrix samples `g` (`g[j * nn + e]`) nonzero in some sample,
+/// into `out`: one pass over the samples ORing the bit patterns without the sign bit (zero
+/// only for +-0), with `bits` (nn) as the accumulator.
+fn nonzero_in_some_sample(nn: usize, g: &[f64], bits: &mut [u64], out: &mut Vec<usize>) {
+    bits.fill(0);
+    for sample in g.chunks_exact(nn) {
+        for (b, v) in bits.iter_mut().zip(sample) {
+            *b |= v.to_bits() << 1;
+        }
+    }
+    out.clear();
+    out.extend((0..nn).filter(|&e| bits[e] != 0));
 }
 
 /// The entries `e` (column-major in an `nn`-entry matrix) with a nonzero DFT sum in `gc` or
@@ -329,7 +391,7 @@ pub fn nonzero_entries(nn: usize, gc: &[f64], gs: &[f64], out: &mut Vec<usize>) 
 pub fn bandwidth(model: &dyn Model, omega: f64) -> (usize, usize) {
     const NP: usize = 64;
     let n = model.ndof();
-    let basis = Basis::new(NP / 2 - 1, NP);
+    let basis = Basis::fourier(NP / 2 - 1, NP);
     let highest = |spec: &[f64]| {
         let max = spec.iter().cloned().fold(0.0, f64::max);
         if max == 0.0 {
@@ -431,6 +493,7 @@ pub struct HbSystem {
     jd_t: Vec<f64>,
     pat: Vec<usize>,
     pat2: Vec<usize>,
+    bits: Vec<u64>,
     /// DOF couplings (`n x n`, column-major): by M, D, K and the time-varying matrices
     /// (`static_coupling`, set with the model) and by the last nonlinear Jacobian
     /// (`nl_coupling`); see [`HbSystem::dof_blocks`].
@@ -470,6 +533,7 @@ impl HbSystem {
             jd_t: vec![0.0; n * n * ns],
             pat: Vec::with_capacity(n * n),
             pat2: Vec::with_capacity(n * n),
+            bits: vec![0; n * n],
             static_coupling: vec![true; n * n],
             nl_coupling: vec![false; n * n],
             forcing_from_loads: false,
@@ -522,22 +586,33 @@ impl HbSystem {
     fn write_linear(&self, mut a: MatMut<'_, f64>) {
         let (n, omega) = (self.n, self.omega);
         a.fill(0.0);
-        for r in 0..n {
-            for c in 0..n {
-                a[(r, c)] = self.k0[(r, c)];
+        for c in 0..n {
+            fn slice(m: &Mat<f64>, c: usize) -> &[f64] {
+                m.col(c)
+                    .try_as_col_major()
+                    .expect("owned matrices are column-major")
+                    .as_slice()
             }
-        }
-        for k in 1..=self.basis.harmonics {
-            let kw = k as f64 * omega;
-            let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
-            for r in 0..n {
-                for c in 0..n {
-                    let dk = self.k0[(r, c)] - kw * kw * self.m0[(r, c)];
-                    let wd = kw * self.d0[(r, c)];
-                    a[(ic + r, ic + c)] = dk;
-                    a[(is + r, is + c)] = dk;
-                    a[(ic + r, is + c)] = wd;
-                    a[(is + r, ic + c)] = -wd;
+            let (k0, m0, d0) = (slice(&self.k0, c), slice(&self.m0, c), slice(&self.d0, c));
+            // Column c of the constant block: K.
+            if let Some(dst) = a.rb_mut().col_mut(c).try_as_col_major_mut() {
+                dst.as_slice_mut()[..n].copy_from_slice(k0);
+            }
+            for k in 1..=self.basis.harmonics {
+                let kw = k as f64 * omega;
+                let (ic, is) = ((2 * k - 1) * n, 2 * k * n);
+                // Column (cos k, c): K - (kw)^2 M in the cos rows, -kw D in the sin rows;
+                // column (sin k, c): kw D in the cos rows, K - (kw)^2 M in the sin rows.
+                for (col, dk_row, d_row, d_sign) in [(ic + c, ic, is, -1.0), (is + c, is, ic, 1.0)]
+                {
+                    let Some(dst) = a.rb_mut().col_mut(col).try_as_col_major_mut() else {
+                        unreachable!("HB matrices are column-major")
+                    };
+                    let dst = dst.as_slice_mut();
+                    for r in 0..n {
+                        dst[dk_row + r] = k0[r] - kw * kw * m0[r];
+                        dst[d_row + r] = d_sign * (kw * d0[r]);
+                    }
                 }
             }
         }
@@ -800,13 +875,8 @@ impl HbSystem {
                 MatMut::from_column_major_slice_mut(&mut self.jd_t[j * nn..(j + 1) * nn], n, n),
             );
         }
-        let ns = self.basis.samples;
-        let nonzero = |g: &[f64], e: usize| (0..ns).any(|j| g[j * nn + e] != 0.0);
-        self.pat.clear();
-        self.pat.extend((0..nn).filter(|&e| nonzero(&self.j_t, e)));
-        self.pat2.clear();
-        self.pat2
-            .extend((0..nn).filter(|&e| nonzero(&self.jd_t, e)));
+        nonzero_in_some_sample(nn, &self.j_t, &mut self.bits, &mut self.pat);
+        nonzero_in_some_sample(nn, &self.jd_t, &mut self.bits, &mut self.pat2);
         self.nl_coupling.fill(false);
         for &e in self.pat.iter().chain(&self.pat2) {
             self.nl_coupling[e] = true;

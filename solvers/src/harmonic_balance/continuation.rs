@@ -297,19 +297,25 @@ fn tangent(
     sl: f64,
 ) -> Result<()> {
     bordered(tr, w, x, lambda, t_old, sx, sl)?;
-    tangent_from_bordered(w, lambda, t)
+    tangent_from_bordered(w, lambda, t, false)
 }
 
 /// As [`tangent`] when `w.ext` already holds the (unfactored) bordered Jacobian at the point
 /// with last row `t_old`: the corrector's converged iterate leaves it there.
-fn tangent_from_bordered(w: &mut Work, lambda: f64, t: &mut [f64]) -> Result<()> {
+/// `factored`: the last solve of `w.lu` was with this very matrix, whose factors then serve.
+fn tangent_from_bordered(w: &mut Work, lambda: f64, t: &mut [f64], factored: bool) -> Result<()> {
     let nd = t.len() - 1;
     w.rhs.fill(0.0);
     w.rhs[nd] = 1.0;
-    if !w
-        .lu
-        .solve_blocks_in_place(w.ext.as_ref(), &mut w.rhs, Some(&w.labels))
-    {
+    let reused = if factored {
+        w.lu.resolve_in_place(&mut w.rhs)
+    } else {
+        None
+    };
+    let ok = reused.unwrap_or_else(|| {
+        w.lu.solve_blocks_in_place(w.ext.as_ref(), &mut w.rhs, Some(&w.labels))
+    });
+    if !ok {
         return Err(Error::numerical(
             "harmonic_balance continuation",
             format!("singular bordered Jacobian at parameter {lambda:.6e} (a branch point?)"),
@@ -474,16 +480,15 @@ pub fn continue_branch(
             lc += w.rhs[nd] * sl;
             w.delta.copy_from_slice(&w.rhs);
         }
-        // At a converged iterate: its bordered matrix (the last residual's samples, row t)
-        // gives the tangent and, with the tangent as last row, the next chord matrix.
+        // At a converged iterate: the tangent from the bordered matrix of the last step (the
+        // Jacobian at the predicted point, Broyden-updated; its factors reused), one step of
+        // size ~ the predictor's error away from the point.
         let mut omega_c = 0.0;
         let accepted = match converged {
             Some(it) => {
                 omega_c = tr.sys.omega();
-                if it > 0 {
-                    broyden_update(&mut w, sx);
-                }
-                tangent_from_bordered(&mut w, lc, &mut t_new)?;
+                // The matrix of the last corrector step (unchanged since it was factored).
+                tangent_from_bordered(&mut w, lc, &mut t_new, it > 0)?;
                 let cos: f64 = t.iter().zip(&t_new).map(|(a, b)| a * b).sum();
                 if cos < 0.9 && ds > ds_min {
                     last_error = format!("the tangent turned too fast (cos {cos:.3})");

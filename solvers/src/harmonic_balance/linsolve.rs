@@ -46,6 +46,17 @@ pub struct Lu {
     order: Vec<usize>,
     start: Vec<usize>,
     sub_b: Vec<f64>,
+    /// The plain LU's pivot rows, and what `w` holds after the last solve.
+    piv: Vec<usize>,
+    factored: Factored,
+}
+
+/// What [`Lu::resolve_in_place`] can reuse: the plain-loop factors in `w` of the whole matrix
+/// (`None`) or of the block `order[lo..lo + nb]`, when that was the only block factored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Factored {
+    No,
+    Plain(Option<(usize, usize)>, usize),
 }
 
 impl std::fmt::Debug for Lu {
@@ -81,6 +92,8 @@ impl Lu {
             order: vec![0; n],
             start: vec![0; n + 1],
             sub_b: vec![0.0; n],
+            piv: vec![0; n],
+            factored: Factored::No,
         }
     }
 
@@ -198,11 +211,13 @@ impl Lu {
             start[0] = 0;
         }
         let mut ok = true;
+        let mut factored = 0;
         for r in 0..n {
             let (lo, hi) = (self.start[r], self.start[r + 1]);
             if lo == hi || self.order[lo..hi].iter().all(|&i| b[i] == 0.0) {
                 continue;
             }
+            factored += 1;
             let nb = hi - lo;
             for (k, &i) in self.order[lo..hi].iter().enumerate() {
                 self.sub_b[k] = b[i];
@@ -214,7 +229,40 @@ impl Lu {
             }
             self.sub_b = sub;
         }
+        if factored != 1 {
+            self.factored = Factored::No;
+        }
         ok && b.iter().all(|v| v.is_finite())
+    }
+
+    /// Solves `a x = b` again with the factors the last [`Lu::solve_blocks_in_place`] left,
+    /// when it factored a single block (or the whole matrix) with the plain loop and every
+    /// nonzero of `b` lies in that block: `Some(ok)` as that call would return for the same
+    /// (unchanged) `a`; `None` when the factors cannot serve (then call it). Allocates nothing.
+    pub fn resolve_in_place(&mut self, b: &mut [f64]) -> Option<bool> {
+        let Factored::Plain(block, nb) = self.factored else {
+            return None;
+        };
+        let Some((lo, _)) = block else {
+            return Some(plain_lu_apply(&self.w[..nb * nb], nb, &self.piv[..nb], b));
+        };
+        let idx = &self.order[lo..lo + nb];
+        let label = self.parent[idx[0]];
+        if b.iter()
+            .zip(&self.parent)
+            .any(|(v, &l)| *v != 0.0 && l != label)
+        {
+            return None;
+        }
+        let sub = &mut self.sub_b[..nb];
+        for (k, &i) in idx.iter().enumerate() {
+            sub[k] = b[i];
+        }
+        let ok = plain_lu_apply(&self.w[..nb * nb], nb, &self.piv[..nb], sub);
+        for (k, &i) in idx.iter().enumerate() {
+            b[i] = sub[k];
+        }
+        Some(ok && b.iter().all(|v| v.is_finite()))
     }
 
     /// LU-solves the block `order[lo..lo + nb]` of `a` (all of `a` when `block` is `None`),
@@ -266,9 +314,16 @@ impl Lu {
             let rhs = faer::MatMut::from_column_major_slice_mut(b, nb, 1);
             let stack = MemStack::new(&mut self.buf);
             solve::solve_in_place(m.rb(), m.rb(), perm, rhs, Par::Seq, stack);
+            self.factored = Factored::No;
             b.iter().all(|v| v.is_finite())
         } else {
-            plain_lu_solve(w, nb, b)
+            let ok = plain_lu_solve(w, nb, &mut self.piv[..nb], b);
+            self.factored = if ok {
+                Factored::Plain(block, nb)
+            } else {
+                Factored::No
+            };
+            ok
         }
     }
 
@@ -280,6 +335,7 @@ impl Lu {
         let n = self.n;
         debug_assert_eq!(a.nrows(), n);
         if self.use_faer {
+            self.factored = Factored::No;
             let stack = MemStack::new(&mut self.buf);
             let (_, perm) = factor::lu_in_place(
                 a.rb_mut(),
@@ -301,15 +357,23 @@ impl Lu {
                     None => cj.iter_mut().enumerate().for_each(|(i, v)| *v = a[(i, j)]),
                 }
             }
-            return plain_lu_solve(w, n, b);
+            self.factored = Factored::No;
+            return plain_lu_solve(w, n, &mut self.piv, b);
         }
         b.iter().all(|v| v.is_finite())
     }
 }
 
 /// Factors the `n x n` column-major `w` in place (partial pivoting) and solves `w x = b`, `b`
-/// overwritten by `x`; false on a zero pivot or a non-finite solution.
-fn plain_lu_solve(w: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+/// overwritten by `x`; false on a zero pivot or a non-finite solution. The pivot rows go to
+/// `piv` (for [`plain_lu_apply`]).
+fn plain_lu_solve(w: &mut [f64], n: usize, piv: &mut [usize], b: &mut [f64]) -> bool {
+    plain_lu_factor(w, n, piv) && plain_lu_apply(w, n, piv, b)
+}
+
+/// `w = P L U` in place (partial pivoting), the row swapped in at step k in `piv[k]`; false on
+/// a zero or non-finite pivot.
+fn plain_lu_factor(w: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
     for k in 0..n {
         let mut p = k;
         let mut best = w[k * n + k].abs();
@@ -322,11 +386,11 @@ fn plain_lu_solve(w: &mut [f64], n: usize, b: &mut [f64]) -> bool {
         if best == 0.0 || !best.is_finite() {
             return false;
         }
+        piv[k] = p;
         if p != k {
             for j in 0..n {
                 w.swap(j * n + k, j * n + p);
             }
-            b.swap(k, p);
         }
         let (left, right) = w.split_at_mut((k + 1) * n);
         let colk = &mut left[k * n..];
@@ -343,6 +407,15 @@ fn plain_lu_solve(w: &mut [f64], n: usize, b: &mut [f64]) -> bool {
                 }
             }
         }
+    }
+    true
+}
+
+/// Solves with the factors of [`plain_lu_factor`]: `b` overwritten by `x`; false when `x` is
+/// not finite.
+fn plain_lu_apply(w: &[f64], n: usize, piv: &[usize], b: &mut [f64]) -> bool {
+    for k in 0..n {
+        b.swap(k, piv[k]);
     }
     for k in 0..n {
         let bk = b[k];
