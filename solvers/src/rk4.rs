@@ -17,7 +17,7 @@ use whirl_core::error::require_positive;
 use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
 use whirl_core::Result;
 
-/// Parameters of [`Rk4`].
+/// Parameters of the classical RK4 solver (`type = "rk4"`), fixed step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Rk4Params {

@@ -109,3 +109,41 @@ fn unbalance_plus_rotation_common_divisor() {
         assert!(*e <= 1e-6 * a, "dof {i}: {e} vs amplitude {a}");
     }
 }
+
+/// `P F` from the model's harmonic loads (unbalance at 3 fb; the base rotation's loads at 0, 1
+/// and 2 times its frequency) equals the sampled projection of F(t), also after the base
+/// frequency moves in place (to 2 fb: loads up to 4 fb, all within H = 5); at a fundamental the
+/// loads are not multiples of, the move falls back to sampling.
+#[test]
+fn forcing_from_harmonic_loads_equals_sampling() {
+    use whirl_solvers::harmonic_balance::aft::{Basis, HbSystem};
+    let w = units::rpm_to_rad_s(290.0);
+    let mut sys = HbSystem::new(Basis::new(5, 64), fig10_rotor(true).unwrap(), w);
+    assert!(sys.forcing_from_loads());
+    let compare = |sys: &mut HbSystem, w: f64| {
+        let loads = sys.model().harmonic_loads().unwrap();
+        sys.refresh_with_loads(w, &loads);
+        let from_loads = sys.forcing().to_vec();
+        sys.refresh(w);
+        let sampled = sys.forcing().to_vec();
+        let scale = sampled.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        let err = sampled
+            .iter()
+            .zip(&from_loads)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "fundamental {:.3} rpm: |P F| {scale:.4e}, loads vs sampled {err:.3e}",
+            units::rad_s_to_rpm(w)
+        );
+        assert!(scale > 0.0 && err <= 1e-12 * scale, "{err} vs {scale}");
+    };
+    compare(&mut sys, w);
+    assert!(sys
+        .model_mut()
+        .set_excitation_frequency(0, units::rpm_to_rad_s(580.0))
+        .unwrap());
+    compare(&mut sys, w);
+    // 870 rpm is 4.5 x 193.3 rpm: no load projection, sampling instead (the same numbers).
+    compare(&mut sys, units::rpm_to_rad_s(580.0 / 3.0));
+}

@@ -558,6 +558,12 @@ impl HbSystem {
     pub fn model(&self) -> &dyn Model {
         self.model.as_ref()
     }
+    /// True when `P F` is taken from the model's harmonic loads on a parameter move
+    /// ([`HbSystem::refresh_with_loads`]): they gave the sampled projection at
+    /// [`HbSystem::set_model`].
+    pub fn forcing_from_loads(&self) -> bool {
+        self.forcing_from_loads
+    }
     /// P F(t), the projected forcing.
     pub fn forcing(&self) -> &[f64] {
         &self.f_hat

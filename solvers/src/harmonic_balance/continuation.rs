@@ -3,25 +3,30 @@
 //!
 //! Unknowns `y = (x / s_x, lambda / s_l)`, scaled by the largest coefficient met so far on the
 //! branch (`s_x`, updated after each accepted point) and by the parameter range (`s_l`), so that
-//! the arc length weighs amplitude and parameter alike. From a converged point with unit tangent `t`:
+//! the arc length weighs amplitude and parameter alike. From a converged point `y` with unit
+//! tangent `t`:
 //!
-//! - predictor `y_p = y + ds t`;
-//! - corrector: Newton on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` (bordered Jacobian
-//!   `[[J s_x, R_lambda s_l] / s_R; t]`; `R_lambda` by a forward difference in lambda, the
-//!   x-Jacobian exact);
-//! - new tangent from `[[J s_x, R_lambda s_l]; t_old] t = [0; 1]`, normalised (this keeps the
-//!   direction through turning points, where the lambda component of t changes sign);
+//! - predictor: the cubic Hermite through the previous point and this one with their tangents,
+//!   extrapolated by the step `ds` in arc length (error O(ds^4); the tangent alone leaves
+//!   O(ds^2)); along `t` from the first point;
+//! - corrector on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` with the bordered matrix
+//!   `[[J s_x, R_lambda s_l] / s_R; t]`: a Newton step with the exact x-Jacobian at the
+//!   predicted point (`R_lambda` by a forward difference in lambda), then Broyden's rank-one
+//!   updates of that matrix (quasi-Newton: no more Jacobians), and a fresh matrix at an iterate
+//!   whose residual fell by less than a factor 4 in a step (`CHORD_RATE`);
+//! - new tangent from `[[J s_x, R_lambda s_l]; t_old] t = [0; 1]` with the matrix of the last
+//!   corrector step (its LU factors reused), normalised: this keeps the direction through
+//!   turning points, where the lambda component of t changes sign;
 //! - adaptive step: grow by 1.5 after a corrector that needed <= 3 iterations, halve on a
 //!   failed corrector or a tangent that turned by more than ~25 degrees; below `min_step` the
 //!   continuation is stuck and says where.
 //!
-//! One corrector iteration costs one residual-and-Jacobian evaluation, one more residual (the
-//! forward difference) and one LU of the bordered matrix; the tangent at the converged point
-//! reuses the bordered matrix the converged iterate assembled (one more LU, no evaluation).
-//! A Newton iteration at a fixed parameter allocates nothing; the parameter moves twice per
-//! corrector iteration (lambda + h and lambda): in place when the model can
-//! ([`Model::set_excitation_frequency`]), else by `at_speed` or a config `build` with the new
-//! excitation frequency.
+//! A point costs, on the fold case of `benches/benches/hb_fold.rs`, 1.4 corrector iterations:
+//! one Jacobian, 2.4 residuals plus one for `R_lambda`, 1.4 LUs of the active block (the
+//! tangent reuses the last). A Newton iteration at a fixed parameter allocates nothing; the
+//! parameter moves once per residual: in place when the model can
+//! ([`Model::set_excitation_frequency`], with `P F` from the harmonic loads), else by
+//! `at_speed` or a config `build` with the new excitation frequency.
 
 use super::aft::HbSystem;
 use super::fundamental::{self, Fundamental};

@@ -528,6 +528,65 @@ mod tests {
         assert_eq!(b, bd);
     }
 
+    /// The factors of a solve serve a second right-hand side: the whole matrix, and a single
+    /// factored block (another block's zero right-hand side left it unfactored); a right-hand
+    /// side reaching an unfactored block, or a faer factorization, is refused (`None`).
+    #[test]
+    fn resolve_reuses_the_factors() {
+        let n = 12;
+        let full = test_matrix(n, 5);
+        let b1: Vec<f64> = (0..n).map(|i| (0.3 * i as f64).sin() + 0.1).collect();
+        let b2: Vec<f64> = (0..n).map(|i| (1.1 * i as f64).cos()).collect();
+        let fresh = |a: &Mat<f64>, b: &[f64]| {
+            let mut x = b.to_vec();
+            assert!(Lu::new(n, LuKind::Plain).solve_in_place(a.clone().as_mut(), &mut x));
+            x
+        };
+        let close = |x: &[f64], y: &[f64]| {
+            x.iter()
+                .zip(y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max)
+                < 1e-13
+        };
+        let mut lu = Lu::new(n, LuKind::Plain);
+        assert_eq!(
+            lu.resolve_in_place(&mut b2.clone()),
+            None,
+            "nothing factored yet"
+        );
+        let mut x = b1.clone();
+        assert!(lu.solve_blocks_in_place(full.as_ref(), &mut x, None));
+        let mut y = b2.clone();
+        assert_eq!(lu.resolve_in_place(&mut y), Some(true));
+        assert!(close(&y, &fresh(&full, &b2)));
+        // Two blocks (even and odd unknowns); the odd right-hand side zero.
+        let a = Mat::from_fn(n, n, |i, j| if i % 2 == j % 2 { full[(i, j)] } else { 0.0 });
+        let even = |b: &[f64]| -> Vec<f64> {
+            b.iter()
+                .enumerate()
+                .map(|(i, v)| if i % 2 == 0 { *v } else { 0.0 })
+                .collect()
+        };
+        let mut x = even(&b1);
+        assert!(lu.solve_blocks_in_place(a.as_ref(), &mut x, None));
+        let mut y = even(&b2);
+        assert_eq!(lu.resolve_in_place(&mut y), Some(true));
+        assert!(close(&y, &fresh(&a, &even(&b2))));
+        assert_eq!(
+            lu.resolve_in_place(&mut b2.clone()),
+            None,
+            "odd block unfactored"
+        );
+        // Both blocks factored: no single block's factors to reuse.
+        let mut x = b1.clone();
+        assert!(lu.solve_blocks_in_place(a.as_ref(), &mut x, None));
+        assert_eq!(lu.resolve_in_place(&mut even(&b2)), None);
+        let mut lu = Lu::new(n, LuKind::Faer);
+        assert!(lu.solve_blocks_in_place(full.as_ref(), &mut b1.clone(), None));
+        assert_eq!(lu.resolve_in_place(&mut b2.clone()), None);
+    }
+
     /// Times both LUs at HB sizes n (2H + 1) for n = 5; prints the crossover.
     #[test]
     #[ignore]

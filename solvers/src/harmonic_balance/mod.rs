@@ -29,15 +29,16 @@
 //!
 //! # Cost
 //!
-//! Per continuation point (corrector iterations `it`, mostly 2 or 3): `it + 1` evaluations of
-//! the bordered system (residual and exact Jacobian by AFT, two residuals for `dR/dlambda`, three
-//! model rebuilds) and `it + 1` dense LUs of size `n (2H + 1) + 1`, the last one giving the
-//! tangent ([`continuation`]); then the amplitudes (one trigonometric series per DOF and orbit
-//! point, maximized by sampling and Newton). With `stability`, Hill's method runs at every point
-//! ([`stability`]): one more residual and Jacobian, the Hill matrices, and the eigenvalues of
-//! the companion matrix block by block over the uncoupled groups of unknowns. Measured on the
-//! fold case of `benches/benches/hb_fold.rs` (n = 5, H = 5, 190 points; a shared 2-core
-//! machine): ~0.1 ms per point without stability, ~0.35 ms with.
+//! Per continuation point (see [`continuation`]): one Jacobian by AFT at the predicted point,
+//! a residual per corrector iteration (mostly one: the cubic predictor lands close) plus one
+//! for `dR/dlambda`, each after an in-place parameter move, and one LU of each uncoupled block
+//! that moves per iteration (the tangent reuses the last); then the amplitudes (one
+//! trigonometric series per DOF and orbit point, maximized by sampling and Newton). With
+//! `stability`, Hill's method runs at every point ([`stability`]): one more residual and
+//! Jacobian, the Hill matrices, and the eigenvalues of the companion matrix block by block over
+//! the uncoupled groups of unknowns. Measured on the fold case of `benches/benches/hb_fold.rs`
+//! (n = 5, H = 5, 190 points; a shared 2-core machine): ~11 us per point without stability,
+//! ~70 us with.
 //!
 //! # Entry points
 //!
