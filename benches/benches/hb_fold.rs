@@ -1,6 +1,7 @@
 //! The fold curve of `validation/tests/hb_fold.rs` by harmonic-balance continuation (H = 5,
 //! 25 -> 40 Hz, with and without Hill stability), the lateral curves of
-//! `examples/hb_speeds.toml` at four speeds in parallel, and one Fig. 14 point (H = 11).
+//! `examples/hb_speeds.toml` at four speeds in parallel (without and with stability), and one
+//! Fig. 14 point (H = 11).
 //!
 //! Against time-marching: DOPRI5 (rtol 1e-9, atol 1e-12) from rest to steady state
 //! ([`whirl_benches::FOLD_STEADY_STATE_T`] = 15 s) at the frequencies of the HB curve's points.
@@ -60,6 +61,12 @@ fn bench(c: &mut Criterion) {
     let (lm, lc, lp) = lateral_speeds_case(&[0.0, 1000.0, 2000.0, 3000.0], false).unwrap();
     g.bench_function("lateral_curves_4_speeds", |b| {
         b.iter(|| run_speeds(lm.as_ref(), Some(&lc), &lp, &|| {}).unwrap())
+    });
+    // The same with Hill stability at every point (as examples/hb_speeds.toml runs): the
+    // stability pass is parallel within each curve too.
+    let (sm, sc, sp) = lateral_speeds_case(&[0.0, 1000.0, 2000.0, 3000.0], true).unwrap();
+    g.bench_function("lateral_curves_4_speeds_stability", |b| {
+        b.iter(|| run_speeds(sm.as_ref(), Some(&sc), &sp, &|| {}).unwrap())
     });
     let m14 = fig14_rotor().unwrap();
     let p14 = HarmonicBalanceParams {

@@ -102,9 +102,15 @@ if hb and fold:
               f"{fold['marched']} of them: {fmt_t(tm)}, scaled to all {fold['points']}: {fmt_t(full)}; "
               f"ratio {full / hb:.0f}x")
 
-lat, lat1 = crit("hb_fold/lateral_curves_4_speeds"), crit("hb_fold/lateral_curves_4_speeds", "threads1")
-if lat:
-    print(f"HB lateral curves at 4 speeds (speeds_rpm, examples/hb_speeds.toml without stability): "
-          f"{fmt_t(lat)} all threads, {fmt_t(lat1)} one thread"
-          + (f", speed-up {lat1 / lat:.2f}x" if lat1 else ""))
+        hbs = crit("hb_fold/fold_curve_h5_stability_true")
+        if hbs:
+            print(f"  with Hill stability at every point: {fmt_t(hbs)}, ratio {full / hbs:.0f}x")
+
+for suffix, what in (("", "without"), ("_stability", "with")):
+    lat = crit(f"hb_fold/lateral_curves_4_speeds{suffix}")
+    lat1 = crit(f"hb_fold/lateral_curves_4_speeds{suffix}", "threads1")
+    if lat:
+        print(f"HB lateral curves at 4 speeds (speeds_rpm, examples/hb_speeds.toml {what} stability): "
+              f"{fmt_t(lat)} all threads, {fmt_t(lat1)} one thread"
+              + (f", speed-up {lat1 / lat:.2f}x" if lat1 else ""))
 

@@ -37,7 +37,7 @@ use faer::Mat;
 use whirl_core::{Error, Excitation, Model, ModelConfig, Result};
 
 /// How the model depends on the continuation parameter (SI: rad/s).
-pub trait ParameterFamily {
+pub trait ParameterFamily: Sync {
     /// The model at parameter `value`.
     fn at(&self, value: f64) -> Result<Box<dyn Model>>;
     /// Moves `model` (this family's model at some value) to `value` in place; `Ok(false)` when

@@ -913,26 +913,55 @@ pub fn run(
     out.notes = branch.notes;
     let orbit = m0.orbit_points();
     let phases = PhaseTable::new(params.harmonics);
-    for bp in branch.points {
-        let mut pt = make_point(
-            m0.ndof(),
-            &phases,
-            &orbit,
-            bp.parameter,
-            bp.fundamental,
-            bp.x,
-            bp.iterations,
-        );
-        if params.stability {
-            tr.set(bp.parameter)?;
-            let s = stability::hill(&mut tr.sys, &pt.coefficients, STABILITY_TOLERANCE)?;
+    out.points = branch
+        .points
+        .into_iter()
+        .map(|bp| {
+            make_point(
+                m0.ndof(),
+                &phases,
+                &orbit,
+                bp.parameter,
+                bp.fundamental,
+                bp.x,
+                bp.iterations,
+            )
+        })
+        .collect();
+    if params.stability {
+        // Hill's method at every point, in parallel: each point on its own (a system per
+        // rayon job, moved to the point's parameter), so the verdicts do not depend on the
+        // scheduling.
+        use rayon::prelude::*;
+        let basis = tr.sys.basis.clone();
+        let verdicts: Vec<Result<stability::Stability>> = out
+            .points
+            .par_iter()
+            .with_min_len(STABILITY_CHUNK)
+            .map_init(
+                || Tracker {
+                    family,
+                    reference: f.clone(),
+                    sys: HbSystem::new(basis.clone(), m0.clone_box(), f.omega),
+                    lambda: start,
+                },
+                |tr, pt| {
+                    tr.set(pt.parameter)?;
+                    stability::hill(&mut tr.sys, &pt.coefficients, STABILITY_TOLERANCE)
+                },
+            )
+            .collect();
+        for (pt, s) in out.points.iter_mut().zip(verdicts) {
+            let s = s?;
             pt.stable = Some(s.stable);
             pt.leading_multiplier = Some(s.leading_multiplier);
         }
-        out.points.push(pt);
     }
     Ok(out)
 }
+
+/// Points per rayon job of the stability pass (each job sets up its own HB system).
+const STABILITY_CHUNK: usize = 16;
 
 /// The analysis of `params` (a point, or a continuation in an excitation frequency) at each of
 /// `params.speeds_rpm`, the model moved there by [`Model::at_speed`] (unbalance and
@@ -956,9 +985,15 @@ pub fn run_speeds(
         ..params.clone()
     };
     let sense = if model.speed() < 0.0 { -1.0 } else { 1.0 };
-    speeds
-        .par_iter()
-        .map(|&rpm| {
+    // Whole curves as tasks, handed out one at a time as threads free up (`par_bridge`: a
+    // shared queue), so a long curve does not wait behind another on the same thread; back in
+    // the order of the speeds afterwards.
+    let mut done_runs: Vec<(usize, Result<HbSolution>)> = speeds
+        .iter()
+        .copied()
+        .enumerate()
+        .par_bridge()
+        .map(|(i, rpm)| {
             let m = model.at_speed(sense * units::rpm_to_rad_s(rpm));
             let r = run(m.as_ref(), config, &one).map_err(|e| match e {
                 Error::Numerical { context, message } => Error::Numerical {
@@ -972,7 +1007,9 @@ pub fn run_speeds(
                 other => other,
             });
             done();
-            r
+            (i, r)
         })
-        .collect()
+        .collect();
+    done_runs.sort_by_key(|(i, _)| *i);
+    done_runs.into_iter().map(|(_, r)| r).collect()
 }
