@@ -7,7 +7,28 @@
 
 use crate::Result;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::fmt::Debug;
+
+/// The config path of excitation `index`, `excitations[index]`, as errors and harmonic loads
+/// name it; borrowed from a table for the first eight, so that parameter moves (harmonic-balance
+/// continuation, sweeps) neither format nor allocate.
+pub fn excitation_field(index: usize) -> Cow<'static, str> {
+    const NAMES: [&str; 8] = [
+        "excitations[0]",
+        "excitations[1]",
+        "excitations[2]",
+        "excitations[3]",
+        "excitations[4]",
+        "excitations[5]",
+        "excitations[6]",
+        "excitations[7]",
+    ];
+    match NAMES.get(index) {
+        Some(s) => Cow::Borrowed(s),
+        None => Cow::Owned(format!("excitations[{index}]")),
+    }
+}
 
 /// One of the six base degrees of freedom, in base axes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

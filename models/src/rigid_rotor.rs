@@ -34,7 +34,8 @@ use faer::MatMut;
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
-    units, BaseMotion, BearingLaw, Error, Excitation, HarmonicLoad, Model, ModelConfig, OrbitPoint,
+    excitation_field, units, BaseMotion, BearingLaw, Error, Excitation, HarmonicLoad, Model,
+    ModelConfig, OrbitPoint,
     Result, WhirlPair,
 };
 
@@ -271,7 +272,7 @@ impl RigidRotor {
     pub fn new(config: &RigidRotorConfig, excitations: &[Box<dyn Excitation>]) -> Result<Self> {
         config.validate()?;
         for (i, e) in excitations.iter().enumerate() {
-            e.validate(&format!("excitations[{i}]"))?;
+            e.validate(&excitation_field(i))?;
         }
         let mut bearings: Vec<Bearing> = config
             .bearings
@@ -741,7 +742,7 @@ impl Model for RigidRotor {
             });
         }
         for (i, e) in self.excitations.iter().enumerate() {
-            loads.extend(self.excitation_loads(e.as_ref(), &format!("excitations[{i}]"))?);
+            loads.extend(self.excitation_loads(e.as_ref(), &excitation_field(i))?);
         }
         Ok(loads)
     }
@@ -771,7 +772,7 @@ impl Model for RigidRotor {
         else {
             return Ok(false);
         };
-        e.validate(&format!("excitations[{index}]"))?;
+        e.validate(&excitation_field(index))?;
         self.excitations[index] = e;
         self.has_rotation = self.base_rotates();
         Ok(true)

@@ -54,7 +54,7 @@ impl<'a> SpeedSweep<'a> {
             model,
             mats,
             excitation,
-            source: format!("excitations[{index}]"),
+            source: crate::excitation_field(index).into_owned(),
             points,
             amplitude,
         }

@@ -139,9 +139,28 @@ pub struct Tracker<'a> {
     pub reference: Fundamental,
     pub sys: HbSystem,
     pub lambda: f64,
+    /// The sources at `lambda`, refound at each move (names reused: no allocation).
+    sources: Vec<fundamental::Source>,
 }
 
-impl Tracker<'_> {
+impl<'a> Tracker<'a> {
+    /// A tracker at `lambda`, where `sys` already is; `reference` locks the sources' multiples.
+    pub fn new(
+        family: &'a dyn ParameterFamily,
+        reference: Fundamental,
+        sys: HbSystem,
+        lambda: f64,
+    ) -> Self {
+        let sources = reference.sources.clone();
+        Tracker {
+            family,
+            reference,
+            sys,
+            lambda,
+            sources,
+        }
+    }
+
     /// Moves the system to parameter `lambda` (rebuilding the model) unless it is there.
     pub fn set(&mut self, lambda: f64) -> Result<()> {
         if lambda == self.lambda {
@@ -152,10 +171,8 @@ impl Tracker<'_> {
         if self.family.update(self.sys.model_mut(), lambda)? {
             // The loads give the sources and (see `HbSystem::refresh_with_loads`) P F.
             let loads = self.sys.model().harmonic_loads()?;
-            let w = fundamental::locked_omega(
-                &fundamental::sources_with(self.sys.model(), &loads)?,
-                &self.reference,
-            )?;
+            fundamental::sources_into(self.sys.model(), &loads, &mut self.sources)?;
+            let w = fundamental::locked_omega(&self.sources, &self.reference)?;
             self.sys.refresh_with_loads(w, &loads);
         } else {
             let m = self.family.at(lambda)?;

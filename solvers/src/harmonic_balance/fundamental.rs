@@ -6,7 +6,7 @@
 //! their greatest common divisor (spin 870 rpm and base 290 rpm give 290 rpm; spin 1000 rpm and
 //! base 500 rpm give 500 rpm). Anything else is quasi-periodic and rejected, naming the pair.
 
-use whirl_core::{units, Error, HarmonicLoad, Model, Result};
+use whirl_core::{excitation_field, units, Error, HarmonicLoad, Model, Result};
 
 /// Relative tolerance on a frequency ratio being the rational `p/q`.
 pub const RATIO_TOLERANCE: f64 = 1e-8;
@@ -44,15 +44,34 @@ pub fn sources(model: &dyn Model) -> Result<Vec<Source>> {
 
 /// As [`sources`], with the model's harmonic loads already at hand.
 pub fn sources_with(model: &dyn Model, loads: &[HarmonicLoad]) -> Result<Vec<Source>> {
-    let mut out: Vec<Source> = Vec::new();
-    let mut push = |name: String, omega: f64| {
-        if omega > 0.0 && !out.iter().any(|s| s.name == name) {
-            out.push(Source { name, omega });
+    let mut out = Vec::new();
+    sources_into(model, loads, &mut out)?;
+    Ok(out)
+}
+
+/// As [`sources_with`], into `out` (cleared first), reusing its entries' names: a
+/// continuation's parameter moves find the sources again without allocating.
+pub fn sources_into(model: &dyn Model, loads: &[HarmonicLoad], out: &mut Vec<Source>) -> Result<()> {
+    let mut len = 0;
+    let mut push = |name: &str, omega: f64| {
+        if omega > 0.0 && !out[..len].iter().any(|s| s.name == name) {
+            match out.get_mut(len) {
+                Some(s) => {
+                    s.name.clear();
+                    s.name.push_str(name);
+                    s.omega = omega;
+                }
+                None => out.push(Source {
+                    name: name.to_owned(),
+                    omega,
+                }),
+            }
+            len += 1;
         }
     };
     for (i, e) in model.excitations().iter().enumerate() {
         match e.harmonic(model.speed()) {
-            Some(h) if h.amplitude != 0.0 => push(format!("excitations[{i}]"), h.omega.abs()),
+            Some(h) if h.amplitude != 0.0 => push(&excitation_field(i), h.omega.abs()),
             Some(_) => {}
             None => {
                 return Err(Error::not_applicable(
@@ -67,10 +86,11 @@ pub fn sources_with(model: &dyn Model, loads: &[HarmonicLoad]) -> Result<Vec<Sou
     }
     for l in loads {
         if l.omega > 0.0 && l.harmonic > 0 && l.fc.iter().chain(&l.fs).any(|v| *v != 0.0) {
-            push(l.source.clone(), l.omega / l.harmonic as f64);
+            push(&l.source, l.omega / l.harmonic as f64);
         }
     }
-    Ok(out)
+    out.truncate(len);
+    Ok(())
 }
 
 fn gcd(a: u64, b: u64) -> u64 {

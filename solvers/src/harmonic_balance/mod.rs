@@ -626,22 +626,31 @@ fn make_point(
 ) -> HbPoint {
     let (h, ns, table) = (phases.harmonics, phases.samples, &phases.table);
     let nb = 2 * h + 1;
-    let dof_series = |i: usize| (0..nb).map(|b| x[b * n + i]).collect::<Vec<f64>>();
     let dot = |row: &[f64], b: usize| {
         row.iter()
             .zip(&x[b * n..(b + 1) * n])
             .map(|(a, c)| a * c)
             .sum::<f64>()
     };
+    // One buffer for the series searched (a DOF's, or an orbit point's x and y).
+    let mut buf = vec![0.0; 2 * nb];
     let dof_amplitude = (0..n)
-        .map(|i| max_magnitude(ns, &[&dof_series(i)], table))
+        .map(|i| {
+            for (b, v) in buf[..nb].iter_mut().enumerate() {
+                *v = x[b * n + i];
+            }
+            max_magnitude(ns, &[&buf[..nb]], table)
+        })
         .collect();
     let orbit_amplitude = orbit
         .iter()
         .map(|p| {
-            let cx: Vec<f64> = (0..nb).map(|b| dot(&p.x_row, b)).collect();
-            let cy: Vec<f64> = (0..nb).map(|b| dot(&p.y_row, b)).collect();
-            max_magnitude(ns, &[&cx, &cy], table)
+            let (cx, cy) = buf.split_at_mut(nb);
+            for b in 0..nb {
+                cx[b] = dot(&p.x_row, b);
+                cy[b] = dot(&p.y_row, b);
+            }
+            max_magnitude(ns, &[cx, cy], table)
         })
         .collect();
     let harmonic_amplitude = (0..n)
@@ -881,12 +890,7 @@ pub fn run(
     let (f, basis) = setup(m0.as_ref(), params)?;
     let samples = basis.samples;
     let sys = HbSystem::new(basis, m0.clone_box(), f.omega);
-    let mut tr = Tracker {
-        family,
-        reference: f.clone(),
-        sys,
-        lambda: start,
-    };
+    let mut tr = Tracker::new(family, f.clone(), sys, start);
     let mut x = linear_guess(&mut tr.sys)?;
     let newton_params = params.newton();
     let mut newton = newton::Newton::new(tr.sys.size(), LuKind::Auto);
@@ -939,11 +943,9 @@ pub fn run(
             .par_iter()
             .with_min_len(STABILITY_CHUNK)
             .map_init(
-                || Tracker {
-                    family,
-                    reference: f.clone(),
-                    sys: HbSystem::new(basis.clone(), m0.clone_box(), f.omega),
-                    lambda: start,
+                || {
+                    let sys = HbSystem::new(basis.clone(), m0.clone_box(), f.omega);
+                    Tracker::new(family, f.clone(), sys, start)
                 },
                 |tr, pt| {
                     tr.set(pt.parameter)?;
