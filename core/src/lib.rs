@@ -32,7 +32,7 @@ pub mod units;
 pub use bearing::{BearingCoefficients, BearingLaw};
 pub use error::{Error, Result};
 pub use excitation::{excitation_field, BaseDof, BaseMotion, Excitation, HarmonicMotion};
-pub use model::{HarmonicLoad, Model, ModelConfig, OrbitPoint, WhirlPair};
+pub use model::{HarmonicLoad, LoadList, Model, ModelConfig, OrbitPoint, WhirlPair};
 pub use range::{Range, Values};
 pub use solver::{Solver, SolverStats};
 

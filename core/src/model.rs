@@ -33,6 +33,53 @@ pub struct HarmonicLoad {
     pub fs: Vec<f64>,
 }
 
+/// Harmonic loads written into a reused list: each [`LoadList::push`] overwrites the next
+/// entry in place (its name and vectors keep their capacity), and [`LoadList::finish`] drops
+/// the entries left over from a longer list. A model that writes its loads through it
+/// ([`Model::harmonic_loads_into`]) allocates nothing once the list has grown to size, so a
+/// continuation or a sweep that moves a parameter thousands of times does not allocate per move.
+pub struct LoadList<'a> {
+    out: &'a mut Vec<HarmonicLoad>,
+    len: usize,
+    ndof: usize,
+}
+
+impl<'a> LoadList<'a> {
+    /// Writes over `out`, loads of `ndof` entries.
+    pub fn new(out: &'a mut Vec<HarmonicLoad>, ndof: usize) -> Self {
+        LoadList { out, len: 0, ndof }
+    }
+
+    /// The next load, named `source`, with `fc` and `fs` zeroed.
+    pub fn push(&mut self, source: &str, harmonic: u32, omega: f64) -> &mut HarmonicLoad {
+        if self.len == self.out.len() {
+            self.out.push(HarmonicLoad {
+                source: String::new(),
+                harmonic,
+                omega,
+                fc: Vec::new(),
+                fs: Vec::new(),
+            });
+        }
+        let l = &mut self.out[self.len];
+        self.len += 1;
+        l.source.clear();
+        l.source.push_str(source);
+        l.harmonic = harmonic;
+        l.omega = omega;
+        for v in [&mut l.fc, &mut l.fs] {
+            v.clear();
+            v.resize(self.ndof, 0.0);
+        }
+        l
+    }
+
+    /// Ends the list: `out` holds exactly the loads pushed.
+    pub fn finish(self) {
+        self.out.truncate(self.len);
+    }
+}
+
 /// A point whose lateral motion is a linear function of q: `x = x_row . q`, `y = y_row . q`
 /// (the disk centre, each bearing; spec section 4, "orbit").
 #[derive(Clone, Debug, PartialEq)]
@@ -113,6 +160,13 @@ pub trait Model: Send + Sync + Debug {
     /// The forcing as a sum of harmonic loads (unbalance and every attached excitation), linear
     /// in the excitation amplitudes; used by the steady-state harmonic response.
     fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>>;
+    /// [`Model::harmonic_loads`] into `out` (overwritten), reusing its storage: a model that
+    /// writes through a [`LoadList`] allocates nothing once `out` has grown. The default
+    /// delegates to [`Model::harmonic_loads`].
+    fn harmonic_loads_into(&self, out: &mut Vec<HarmonicLoad>) -> Result<()> {
+        *out = self.harmonic_loads()?;
+        Ok(())
+    }
     /// The harmonic loads a harmonic `excitation` would produce on this model (it need not be
     /// attached); used by frequency-response sweeps. `source` names it in the result.
     fn excitation_loads(
@@ -120,6 +174,17 @@ pub trait Model: Send + Sync + Debug {
         excitation: &dyn Excitation,
         source: &str,
     ) -> Result<Vec<HarmonicLoad>>;
+    /// [`Model::excitation_loads`] into `out` (overwritten), reusing its storage as
+    /// [`Model::harmonic_loads_into`] does (frequency-response sweeps call it per frequency).
+    fn excitation_loads_into(
+        &self,
+        excitation: &dyn Excitation,
+        source: &str,
+        out: &mut Vec<HarmonicLoad>,
+    ) -> Result<()> {
+        *out = self.excitation_loads(excitation, source)?;
+        Ok(())
+    }
     /// The excitations attached to the model, in config order.
     fn excitations(&self) -> &[Box<dyn Excitation>];
     /// Moves attached excitation `index` to frequency `omega` (rad/s) in place, as

@@ -34,9 +34,8 @@ use faer::MatMut;
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
-    excitation_field, units, BaseMotion, BearingLaw, Error, Excitation, HarmonicLoad, Model,
-    ModelConfig, OrbitPoint,
-    Result, WhirlPair,
+    excitation_field, units, BaseMotion, BearingLaw, Error, Excitation, HarmonicLoad, LoadList,
+    Model, ModelConfig, OrbitPoint, Result, WhirlPair,
 };
 
 /// Number of DOFs of the rigid rotor.
@@ -451,12 +450,9 @@ impl RigidRotor {
     }
 
     /// Loads of a harmonic base motion on one DOF (spec 3), as harmonic loads at 1x (first order
-    /// in the amplitude) and, for rotations, the centripetal term `-m w x (w x r0)` at 0x and 2x.
-    fn harmonic_base_loads(
-        &self,
-        h: &whirl_core::HarmonicMotion,
-        source: &str,
-    ) -> Vec<HarmonicLoad> {
+    /// in the amplitude) and, for rotations, the centripetal term `-m w x (w x r0)` at 0x and 2x
+    /// (in that order), pushed onto `out`.
+    fn write_base_loads(&self, h: &whirl_core::HarmonicMotion, source: &str, out: &mut LoadList) {
         let (m, idd, ipd, w) = (
             self.mass,
             self.diametral_inertia,
@@ -465,87 +461,76 @@ impl RigidRotor {
         );
         // u = A sin(w t + p) = uc cos(w t) + us sin(w t).
         let (uc, us) = (h.amplitude * h.phase.sin(), h.amplitude * h.phase.cos());
-        let mut fc = vec![0.0; NDOF];
-        let mut fs = vec![0.0; NDOF];
         let i = h.dof.index();
-        let mut out = Vec::new();
+        let l = out.push(source, 1, w);
+        let (fc, fs) = (&mut l.fc, &mut l.fs);
         if i < 3 {
             // F = -m a_b = m w^2 u  (paper Eq. 42-43 for x).
             fc[i] = m * w * w * uc;
             fs[i] = m * w * w * us;
-        } else {
-            let d = i - 3;
-            // Angular velocity w_d = u' = w (-uc sin + us cos); acceleration a_d = -w^2 u.
-            // Cos/sin amplitudes of the vector quantities along axis d:
-            let (vel_c, vel_s) = (w * us, -w * uc);
-            let (acc_c, acc_s) = (-w * w * uc, -w * w * us);
-            let mut e = [0.0; 3];
-            e[d] = 1.0;
-            let axr0 = cross(&e, &self.center_of_mass);
+            return;
+        }
+        let d = i - 3;
+        // Angular velocity w_d = u' = w (-uc sin + us cos); acceleration a_d = -w^2 u.
+        // Cos/sin amplitudes of the vector quantities along axis d:
+        let (vel_c, vel_s) = (w * us, -w * uc);
+        let (acc_c, acc_s) = (-w * w * uc, -w * w * us);
+        let mut e = [0.0; 3];
+        e[d] = 1.0;
+        let axr0 = cross(&e, &self.center_of_mass);
+        for r in 0..3 {
+            // -m a x r0
+            fc[r] -= m * acc_c * axr0[r];
+            fs[r] -= m * acc_s * axr0[r];
+        }
+        // Rotational rows: -Idd (a_x, a_y) - Omega Ipd (w_y, -w_x).
+        let (gx, gy) = match d {
+            0 => (0.0, 1.0),  // w_x enters row theta_y with +Omega Ipd
+            1 => (-1.0, 0.0), // w_y enters row theta_x with -Omega Ipd
+            _ => (0.0, 0.0),
+        };
+        if d < 2 {
+            fc[3 + d] -= idd * acc_c;
+            fs[3 + d] -= idd * acc_s;
+        }
+        fc[3] += gx * self.speed * ipd * vel_c;
+        fs[3] += gx * self.speed * ipd * vel_s;
+        fc[4] += gy * self.speed * ipd * vel_c;
+        fs[4] += gy * self.speed * ipd * vel_s;
+        // Centripetal: -m w x (w x r0) with w = W cos(w t + p) e, W = A w:
+        // = -m W^2 / 2 (1 + cos(2 w t + 2 p)) (e (e . r0) - r0).
+        let big_w = h.amplitude * w;
+        let mut v = [0.0; 3];
+        for r in 0..3 {
+            v[r] = e[r] * self.center_of_mass[d] - self.center_of_mass[r];
+        }
+        if big_w != 0.0 && v.iter().any(|x| *x != 0.0) {
+            let a = -m * big_w * big_w / 2.0;
+            let (s2, c2) = (2.0 * h.phase).sin_cos();
+            let f0 = out.push(source, 0, 0.0);
             for r in 0..3 {
-                // -m a x r0
-                fc[r] -= m * acc_c * axr0[r];
-                fs[r] -= m * acc_s * axr0[r];
+                f0.fc[r] = a * v[r];
             }
-            // Rotational rows: -Idd (a_x, a_y) - Omega Ipd (w_y, -w_x).
-            let (gx, gy) = match d {
-                0 => (0.0, 1.0),  // w_x enters row theta_y with +Omega Ipd
-                1 => (-1.0, 0.0), // w_y enters row theta_x with -Omega Ipd
-                _ => (0.0, 0.0),
-            };
-            if d < 2 {
-                fc[3 + d] -= idd * acc_c;
-                fs[3 + d] -= idd * acc_s;
-            }
-            fc[3] += gx * self.speed * ipd * vel_c;
-            fs[3] += gx * self.speed * ipd * vel_s;
-            fc[4] += gy * self.speed * ipd * vel_c;
-            fs[4] += gy * self.speed * ipd * vel_s;
-            // Centripetal: -m w x (w x r0) with w = W cos(w t + p) e, W = A w:
-            // = -m W^2 / 2 (1 + cos(2 w t + 2 p)) (e (e . r0) - r0).
-            let big_w = h.amplitude * w;
-            let mut v = [0.0; 3];
+            let f2 = out.push(source, 2, 2.0 * w);
             for r in 0..3 {
-                v[r] = e[r] * self.center_of_mass[d] - self.center_of_mass[r];
-            }
-            if big_w != 0.0 && v.iter().any(|x| *x != 0.0) {
-                let a = -m * big_w * big_w / 2.0;
-                let mut f0 = vec![0.0; NDOF];
-                let mut f2c = vec![0.0; NDOF];
-                let mut f2s = vec![0.0; NDOF];
-                let (s2, c2) = (2.0 * h.phase).sin_cos();
-                for r in 0..3 {
-                    f0[r] = a * v[r];
-                    f2c[r] = a * v[r] * c2;
-                    f2s[r] = -a * v[r] * s2;
-                }
-                out.push(HarmonicLoad {
-                    source: source.into(),
-                    harmonic: 0,
-                    omega: 0.0,
-                    fc: f0,
-                    fs: vec![0.0; NDOF],
-                });
-                out.push(HarmonicLoad {
-                    source: source.into(),
-                    harmonic: 2,
-                    omega: 2.0 * w,
-                    fc: f2c,
-                    fs: f2s,
-                });
+                f2.fc[r] = a * v[r] * c2;
+                f2.fs[r] = -a * v[r] * s2;
             }
         }
-        out.insert(
-            0,
-            HarmonicLoad {
-                source: source.into(),
-                harmonic: 1,
-                omega: w,
-                fc,
-                fs,
-            },
-        );
-        out
+    }
+
+    /// [`Model::excitation_loads`] pushed onto `out`.
+    fn write_excitation_loads(
+        &self,
+        excitation: &dyn Excitation,
+        source: &str,
+        out: &mut LoadList,
+    ) -> Result<()> {
+        let h = excitation.harmonic(self.speed).ok_or_else(|| {
+            Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
+        })?;
+        self.write_base_loads(&h, source, out);
+        Ok(())
     }
 }
 
@@ -713,38 +698,31 @@ impl Model for RigidRotor {
     }
 
     fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>> {
+        let mut loads = Vec::new();
+        self.harmonic_loads_into(&mut loads)?;
+        Ok(loads)
+    }
+
+    fn harmonic_loads_into(&self, loads: &mut Vec<HarmonicLoad>) -> Result<()> {
         let (m, om) = (self.mass, self.speed);
         let [ea, eb] = self.eccentricity;
-        let mut loads = Vec::new();
+        let mut out = LoadList::new(loads, NDOF);
         if om != 0.0 && (ea != 0.0 || eb != 0.0) {
-            loads.push(HarmonicLoad {
-                source: "unbalance".into(),
-                harmonic: 1,
-                omega: om.abs(),
-                fc: vec![m * om * om * ea, m * om * om * eb, 0.0, 0.0, 0.0],
-                fs: vec![
-                    -m * om * om * eb * om.signum(),
-                    m * om * om * ea * om.signum(),
-                    0.0,
-                    0.0,
-                    0.0,
-                ],
-            });
+            let l = out.push("unbalance", 1, om.abs());
+            let f = m * om * om;
+            l.fc[..2].copy_from_slice(&[f * ea, f * eb]);
+            l.fs[..2].copy_from_slice(&[-f * eb * om.signum(), f * ea * om.signum()]);
         }
         if self.gravity.iter().any(|g| *g != 0.0) {
             let g = self.gravity;
-            loads.push(HarmonicLoad {
-                source: "gravity".into(),
-                harmonic: 0,
-                omega: 0.0,
-                fc: vec![m * g[0], m * g[1], m * g[2], 0.0, 0.0],
-                fs: vec![0.0; NDOF],
-            });
+            let l = out.push("gravity", 0, 0.0);
+            l.fc[..3].copy_from_slice(&[m * g[0], m * g[1], m * g[2]]);
         }
         for (i, e) in self.excitations.iter().enumerate() {
-            loads.extend(self.excitation_loads(e.as_ref(), &excitation_field(i))?);
+            self.write_excitation_loads(e.as_ref(), &excitation_field(i), &mut out)?;
         }
-        Ok(loads)
+        out.finish();
+        Ok(())
     }
 
     fn excitation_loads(
@@ -752,10 +730,21 @@ impl Model for RigidRotor {
         excitation: &dyn Excitation,
         source: &str,
     ) -> Result<Vec<HarmonicLoad>> {
-        let h = excitation.harmonic(self.speed).ok_or_else(|| {
-            Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
-        })?;
-        Ok(self.harmonic_base_loads(&h, source))
+        let mut loads = Vec::new();
+        self.excitation_loads_into(excitation, source, &mut loads)?;
+        Ok(loads)
+    }
+
+    fn excitation_loads_into(
+        &self,
+        excitation: &dyn Excitation,
+        source: &str,
+        loads: &mut Vec<HarmonicLoad>,
+    ) -> Result<()> {
+        let mut out = LoadList::new(loads, NDOF);
+        self.write_excitation_loads(excitation, source, &mut out)?;
+        out.finish();
+        Ok(())
     }
 
     fn excitations(&self) -> &[Box<dyn Excitation>] {

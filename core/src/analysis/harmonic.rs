@@ -42,13 +42,29 @@ impl LinearMatrices {
     /// Solves Eq. 46-47 at `omega` (rad/s) for the cos/sin load amplitudes `fc`, `fs`; returns
     /// `(q_c, q_s)`. An error if the system is singular (an undamped resonance).
     pub fn solve(&self, omega: f64, fc: &[f64], fs: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+        let mut work = HarmonicWork::new(self.m.nrows());
+        let (qc, qs) = self.solve_into(omega, fc, fs, &mut work)?;
+        Ok((qc.to_vec(), qs.to_vec()))
+    }
+
+    /// [`LinearMatrices::solve`] in `work` (no allocation): `(q_c, q_s)` borrow its solution.
+    pub fn solve_into<'w>(
+        &self,
+        omega: f64,
+        fc: &[f64],
+        fs: &[f64],
+        work: &'w mut HarmonicWork,
+    ) -> Result<(&'w [f64], &'w [f64])> {
         // A 2n x 2n system per frequency (10 x 10 for the rigid rotor): the small in-place LU
         // of `solver::lu`, not a general library's (whose set-up costs more at this size).
         let n = self.m.nrows();
         let n2 = 2 * n;
-        let mut a = vec![0.0; n2 * n2];
-        let mut x = vec![0.0; n2];
-        let mut piv = vec![0; n2];
+        let HarmonicWork { a, x, piv } = work;
+        assert!(
+            a.len() == n2 * n2,
+            "HarmonicWork is for {} DOFs, not {n}",
+            x.len() / 2
+        );
         for i in 0..n {
             for j in 0..n {
                 let dyn_k = self.k[(i, j)] - omega * omega * self.m[(i, j)];
@@ -61,14 +77,12 @@ impl LinearMatrices {
             x[i] = fc[i];
             x[n + i] = fs[i];
         }
-        if lu_factor_in_place(&mut a, n2, &mut piv).is_ok() {
-            lu_solve_in_place(&a, n2, &piv, &mut x);
+        if lu_factor_in_place(a, n2, piv).is_ok() {
+            lu_solve_in_place(a, n2, piv, x);
         } else {
             x.fill(f64::NAN);
         }
-        let qs = x.split_off(n);
-        let qc = x;
-        if qc.iter().chain(&qs).any(|v| !v.is_finite()) {
+        if x.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical(
                 "harmonic response",
                 format!(
@@ -77,7 +91,26 @@ impl LinearMatrices {
                 ),
             ));
         }
-        Ok((qc, qs))
+        Ok(x.split_at(n))
+    }
+}
+
+/// The buffers of [`LinearMatrices::solve_into`] for n DOFs: the 2n x 2n system, its pivots
+/// and the solution `[q_c; q_s]`; set up once per sweep job.
+#[derive(Clone, Debug)]
+pub struct HarmonicWork {
+    a: Vec<f64>,
+    x: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl HarmonicWork {
+    pub fn new(n: usize) -> Self {
+        HarmonicWork {
+            a: vec![0.0; 4 * n * n],
+            x: vec![0.0; 2 * n],
+            piv: vec![0; 2 * n],
+        }
     }
 }
 

@@ -7,7 +7,7 @@
 //! the 0x/2x centripetal loads of a base rotation and the periodic matrices are left out, and
 //! the result says so in its notes.
 
-use super::harmonic::{dot, ellipse_max_radius, LinearMatrices};
+use super::harmonic::{dot, ellipse_max_radius, HarmonicWork, LinearMatrices};
 use crate::{Error, Model, Result};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -62,32 +62,55 @@ impl<'a> SpeedSweep<'a> {
 
     /// `A_max / X0` of every orbit point at excitation frequency `w` (rad/s).
     fn amax(&self, w: f64) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.points.len()];
+        self.amax_into(w, &mut SweepWork::new(self.model.ndof()), &mut out)?;
+        Ok(out)
+    }
+
+    /// [`SpeedSweep::amax`] into `out` (one entry per orbit point), with the buffers of `work`:
+    /// the excitation's copy at `w` is the only allocation per frequency.
+    fn amax_into(&self, w: f64, work: &mut SweepWork, out: &mut [f64]) -> Result<()> {
         let e = self.excitation.with_frequency(w).ok_or_else(|| {
             Error::not_applicable(
                 "frequency_response",
                 "the excitation cannot change its frequency",
             )
         })?;
-        let loads = self.model.excitation_loads(e.as_ref(), &self.source)?;
-        let load = loads.iter().find(|l| l.harmonic == 1).ok_or_else(|| {
+        self.model
+            .excitation_loads_into(e.as_ref(), &self.source, &mut work.loads)?;
+        let load = work.loads.iter().find(|l| l.harmonic == 1).ok_or_else(|| {
             Error::numerical(
                 "frequency_response",
                 "the excitation produced no load at its frequency",
             )
         })?;
-        let (qc, qs) = self.mats.solve(w, &load.fc, &load.fs)?;
-        Ok(self
-            .points
-            .iter()
-            .map(|p| {
-                ellipse_max_radius(
-                    dot(&p.x_row, &qc),
-                    dot(&p.x_row, &qs),
-                    dot(&p.y_row, &qc),
-                    dot(&p.y_row, &qs),
-                ) / self.amplitude.abs()
-            })
-            .collect())
+        let (qc, qs) = self
+            .mats
+            .solve_into(w, &load.fc, &load.fs, &mut work.solve)?;
+        for (o, p) in out.iter_mut().zip(&self.points) {
+            *o = ellipse_max_radius(
+                dot(&p.x_row, qc),
+                dot(&p.x_row, qs),
+                dot(&p.y_row, qc),
+                dot(&p.y_row, qs),
+            ) / self.amplitude.abs();
+        }
+        Ok(())
+    }
+}
+
+/// The buffers of one sweep job: the loads and the harmonic solve.
+struct SweepWork {
+    loads: Vec<crate::HarmonicLoad>,
+    solve: HarmonicWork,
+}
+
+impl SweepWork {
+    fn new(n: usize) -> Self {
+        SweepWork {
+            loads: Vec::new(),
+            solve: HarmonicWork::new(n),
+        }
     }
 }
 
@@ -135,13 +158,19 @@ pub fn frequency_response(
         .par_iter()
         .map(|&speed| {
             let sw = SpeedSweep::new(lin.as_ref(), speed, exc, excitation, amplitude);
-            let per_freq = frequencies
-                .par_iter()
-                .map(|&w| sw.amax(w))
-                .collect::<Result<Vec<_>>>()?;
+            let np = points.len();
+            // [frequency][point], one row per frequency, each rayon job with its own buffers.
+            let mut per_freq = vec![0.0; frequencies.len() * np.max(1)];
+            per_freq
+                .par_chunks_mut(np.max(1))
+                .zip(frequencies.par_iter())
+                .try_for_each_init(
+                    || SweepWork::new(lin.ndof()),
+                    |work, (row, &w)| sw.amax_into(w, work, row),
+                )?;
             // Transpose to [point][frequency].
-            Ok((0..points.len())
-                .map(|p| per_freq.iter().map(|v| v[p]).collect())
+            Ok((0..np)
+                .map(|p| per_freq.iter().skip(p).step_by(np).copied().collect())
                 .collect::<Vec<Vec<f64>>>())
         })
         .collect::<Result<Vec<_>>>()?;

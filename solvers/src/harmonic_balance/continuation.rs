@@ -34,7 +34,7 @@ use super::linsolve::{Lu, LuKind};
 use super::newton::{norm, residual_scale, Newton};
 use super::{ContinuationParams, NewtonParams};
 use faer::Mat;
-use whirl_core::{Error, Excitation, Model, ModelConfig, Result};
+use whirl_core::{Error, Excitation, HarmonicLoad, Model, ModelConfig, Result};
 
 /// How the model depends on the continuation parameter (SI: rad/s).
 pub trait ParameterFamily: Sync {
@@ -139,7 +139,9 @@ pub struct Tracker<'a> {
     pub reference: Fundamental,
     pub sys: HbSystem,
     pub lambda: f64,
-    /// The sources at `lambda`, refound at each move (names reused: no allocation).
+    /// The harmonic loads and the sources at `lambda`, refound at each move into these
+    /// buffers (no allocation per move).
+    loads: Vec<HarmonicLoad>,
     sources: Vec<fundamental::Source>,
 }
 
@@ -157,6 +159,7 @@ impl<'a> Tracker<'a> {
             reference,
             sys,
             lambda,
+            loads: Vec::new(),
             sources,
         }
     }
@@ -170,10 +173,11 @@ impl<'a> Tracker<'a> {
         self.lambda = f64::NAN;
         if self.family.update(self.sys.model_mut(), lambda)? {
             // The loads give the sources and (see `HbSystem::refresh_with_loads`) P F.
-            let loads = self.sys.model().harmonic_loads()?;
-            fundamental::sources_into(self.sys.model(), &loads, &mut self.sources)?;
+            let model = self.sys.model();
+            model.harmonic_loads_into(&mut self.loads)?;
+            fundamental::sources_into(model, &self.loads, &mut self.sources)?;
             let w = fundamental::locked_omega(&self.sources, &self.reference)?;
-            self.sys.refresh_with_loads(w, &loads);
+            self.sys.refresh_with_loads(w, &self.loads);
         } else {
             let m = self.family.at(lambda)?;
             let f = fundamental::locked_fundamental(

@@ -51,7 +51,11 @@ pub fn sources_with(model: &dyn Model, loads: &[HarmonicLoad]) -> Result<Vec<Sou
 
 /// As [`sources_with`], into `out` (cleared first), reusing its entries' names: a
 /// continuation's parameter moves find the sources again without allocating.
-pub fn sources_into(model: &dyn Model, loads: &[HarmonicLoad], out: &mut Vec<Source>) -> Result<()> {
+pub fn sources_into(
+    model: &dyn Model,
+    loads: &[HarmonicLoad],
+    out: &mut Vec<Source>,
+) -> Result<()> {
     let mut len = 0;
     let mut push = |name: &str, omega: f64| {
         if omega > 0.0 && !out[..len].iter().any(|s| s.name == name) {
