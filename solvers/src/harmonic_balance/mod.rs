@@ -915,55 +915,64 @@ pub fn run(
     out.turning_points = branch.turning_points;
     out.complete = branch.complete;
     out.notes = branch.notes;
+    // The points' amplitudes and (with `stability`) Hill's method, in parallel: each point on
+    // its own (a system per rayon job, moved to the point's parameter), so the results do not
+    // depend on the scheduling; inside `run_speeds` an idle thread takes part of the last
+    // curve's pass.
+    use rayon::prelude::*;
     let orbit = m0.orbit_points();
     let phases = PhaseTable::new(params.harmonics);
-    out.points = branch
-        .points
-        .into_iter()
-        .map(|bp| {
-            make_point(
-                m0.ndof(),
-                &phases,
-                &orbit,
-                bp.parameter,
-                bp.fundamental,
-                bp.x,
-                bp.iterations,
-            )
-        })
-        .collect();
-    if params.stability {
-        // Hill's method at every point, in parallel: each point on its own (a system per
-        // rayon job, moved to the point's parameter), so the verdicts do not depend on the
-        // scheduling.
-        use rayon::prelude::*;
+    let n = m0.ndof();
+    let point = |bp: continuation::BranchPoint| {
+        make_point(
+            n,
+            &phases,
+            &orbit,
+            bp.parameter,
+            bp.fundamental,
+            bp.x,
+            bp.iterations,
+        )
+    };
+    let points: Vec<Result<HbPoint>> = if params.stability {
         let basis = tr.sys.basis.clone();
-        let verdicts: Vec<Result<stability::Stability>> = out
+        branch
             .points
-            .par_iter()
+            .into_par_iter()
             .with_min_len(STABILITY_CHUNK)
             .map_init(
                 || {
                     let sys = HbSystem::new(basis.clone(), m0.clone_box(), f.omega);
                     Tracker::new(family, f.clone(), sys, start)
                 },
-                |tr, pt| {
+                |tr, bp| {
+                    let mut pt = point(bp);
                     tr.set(pt.parameter)?;
-                    stability::hill(&mut tr.sys, &pt.coefficients, STABILITY_TOLERANCE)
+                    let s = stability::hill(&mut tr.sys, &pt.coefficients, STABILITY_TOLERANCE)?;
+                    pt.stable = Some(s.stable);
+                    pt.leading_multiplier = Some(s.leading_multiplier);
+                    Ok(pt)
                 },
             )
-            .collect();
-        for (pt, s) in out.points.iter_mut().zip(verdicts) {
-            let s = s?;
-            pt.stable = Some(s.stable);
-            pt.leading_multiplier = Some(s.leading_multiplier);
-        }
-    }
+            .collect()
+    } else {
+        branch
+            .points
+            .into_par_iter()
+            .with_min_len(POINT_CHUNK)
+            .map(|bp| Ok(point(bp)))
+            .collect()
+    };
+    // The first failure along the branch, whatever the scheduling.
+    out.points = points.into_iter().collect::<Result<Vec<_>>>()?;
     Ok(out)
 }
 
 /// Points per rayon job of the stability pass (each job sets up its own HB system).
 const STABILITY_CHUNK: usize = 16;
+
+/// Points per rayon job when only the amplitudes are computed (a few microseconds each).
+const POINT_CHUNK: usize = 32;
 
 /// The analysis of `params` (a point, or a continuation in an excitation frequency) at each of
 /// `params.speeds_rpm`, the model moved there by [`Model::at_speed`] (unbalance and
