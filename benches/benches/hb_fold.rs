@@ -10,14 +10,12 @@
 //! on the frequency: the same span, similar steps).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use whirl_benches::FOLD_MARCH_STRIDE;
 use whirl_core::ModelConfig;
 use whirl_solvers::harmonic_balance::{run, run_speeds, solve, HarmonicBalanceParams};
 use whirl_validation::hb_cases::{
     fig14_rotor, fold_config, fold_params, fold_rotor, lateral_speeds_case,
 };
-
-/// Every this many points of the HB curve is time-marched.
-pub const FOLD_MARCH_STRIDE: usize = 20;
 
 fn bench(c: &mut Criterion) {
     let (config, exc) = fold_config();

@@ -1,5 +1,7 @@
 //! The HB fold curve of `benches/benches/hb_fold.rs` once, for instruction counts:
-//! `valgrind --tool=callgrind target/release/examples/hb_fold_instructions [stability|fig14]`.
+//! `valgrind --tool=callgrind target/release/examples/hb_fold_instructions [stability|fig14|march]`
+//! (`march`: the curve, then dopri5 to steady state at every `FOLD_MARCH_STRIDE`-th of its
+//! points as the bench does; subtract the curve's count for the time-marching's).
 //! Prints the points, the turning points, the largest z amplitude and the Newton iterations (a
 //! check that a change to the continuation left the curve as it was).
 use whirl_core::ModelConfig;
@@ -49,4 +51,25 @@ fn main() {
         curve.points.len(),
         turning.join(", ")
     );
+    if arg.as_deref() == Some("march") {
+        let freqs: Vec<f64> = curve
+            .points
+            .iter()
+            .step_by(whirl_benches::FOLD_MARCH_STRIDE)
+            .map(|p| hz(p.fundamental))
+            .collect();
+        let models: Vec<_> = freqs
+            .iter()
+            .map(|&f| whirl_validation::hb_cases::fold_rotor(f).unwrap())
+            .collect();
+        let s: f64 = models
+            .iter()
+            .zip(&freqs)
+            .map(|(m, &f)| whirl_benches::fold_time_march(m.as_ref(), f))
+            .sum();
+        println!(
+            "time-marched {} of the points (sum of amplitudes {s:.6e})",
+            freqs.len()
+        );
+    }
 }

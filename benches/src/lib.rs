@@ -87,6 +87,10 @@ pub fn fig14_typical_state() -> Vec<f64> {
 /// mode (zeta 0.005, ~30 Hz) decays as exp(-0.94 t), below 1e-6 of the start after 15 s.
 pub const FOLD_STEADY_STATE_T: f64 = 15.0;
 
+/// Every this many points of the HB fold curve is time-marched (`benches/hb_fold.rs`, the
+/// `hb_fold_instructions` example's `march` mode); `benches/compare.sh` scales to the curve.
+pub const FOLD_MARCH_STRIDE: usize = 20;
+
 /// Time-marches the fold case at base frequency `hz` from rest to [`FOLD_STEADY_STATE_T`]
 /// with DOPRI5 (rtol 1e-9, atol 1e-12) and returns the z amplitude over the last period.
 pub fn fold_time_march(model: &dyn Model, hz: f64) -> f64 {
