@@ -918,7 +918,7 @@ pub fn run(
     // The points' amplitudes and (with `stability`) Hill's method, in parallel: each point on
     // its own (a system per rayon job, moved to the point's parameter), so the results do not
     // depend on the scheduling; inside `run_speeds` an idle thread takes part of the last
-    // curve's pass.
+    // curve's pass. Amplitudes alone stay on this thread when they are little work.
     use rayon::prelude::*;
     let orbit = m0.orbit_points();
     let phases = PhaseTable::new(params.harmonics);
@@ -955,6 +955,13 @@ pub fn run(
                 },
             )
             .collect()
+    } else if rayon::current_thread_index().is_none()
+        && branch.points.len() * n < PARALLEL_AMPLITUDE_WORK
+    {
+        // A few microseconds per point: less than waking the thread pool costs, unless this
+        // run is already a rayon job (`run_speeds`), where the pass lets an idle thread help
+        // finish the last curve.
+        branch.points.into_iter().map(|bp| Ok(point(bp))).collect()
     } else {
         branch
             .points
@@ -973,6 +980,10 @@ const STABILITY_CHUNK: usize = 16;
 
 /// Points per rayon job when only the amplitudes are computed (a few microseconds each).
 const POINT_CHUNK: usize = 32;
+
+/// Points x DOFs from which the amplitude pass of a top-level run goes parallel (the fold
+/// curve's 190 x 5 runs faster on one thread: ~0.3 ms of work against the pool's wake-up).
+const PARALLEL_AMPLITUDE_WORK: usize = 20_000;
 
 /// The analysis of `params` (a point, or a continuation in an excitation frequency) at each of
 /// `params.speeds_rpm`, the model moved there by [`Model::at_speed`] (unbalance and
