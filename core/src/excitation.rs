@@ -134,3 +134,16 @@ impl Clone for Box<dyn Excitation> {
         self.clone_box()
     }
 }
+
+#[cfg(test)]
+mod field_tests {
+    use super::excitation_field;
+
+    /// The table and the formatted fallback both give the config path.
+    #[test]
+    fn excitation_field_is_the_config_path() {
+        for i in 0..20 {
+            assert_eq!(excitation_field(i), format!("excitations[{i}]"));
+        }
+    }
+}

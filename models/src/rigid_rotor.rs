@@ -1001,6 +1001,38 @@ mod tests {
         assert!((f[0] - f0[0] - 5670.0 * 2e-4 * wb * wb * (wb * t).sin()).abs() < 1e-9);
     }
 
+    /// Loads written into a reused list (left longer, with other names and values, by another
+    /// model) equal a fresh list: the in-place writer leaves nothing stale, whether the list
+    /// grows or shrinks (5, 2 and 1 loads: a base rotation with its centripetal 0x and 2x loads
+    /// and a translation, an axial translation, the unbalance alone); the same for one
+    /// excitation's loads (`excitation_loads_into`).
+    #[test]
+    fn loads_into_a_reused_list_equal_fresh() {
+        use whirl_core::BaseDof::{RotationX, TranslationY, TranslationZ};
+        let models = [
+            paper(&[base(RotationX, 2e-4, 0.4), base(TranslationY, 1e-4, 0.3)]),
+            paper(&[base(TranslationZ, 1e-4, 0.2)]),
+            paper(&[]),
+        ];
+        let mut list = Vec::new();
+        for (m, len) in models
+            .iter()
+            .zip([5, 2, 1])
+            .chain(models.iter().zip([5, 2, 1]).rev())
+        {
+            m.harmonic_loads_into(&mut list).unwrap();
+            assert_eq!(list.len(), len);
+            assert_eq!(list, m.harmonic_loads().unwrap());
+            for (i, e) in m.excitations().iter().enumerate() {
+                let name = excitation_field(i);
+                m.excitation_loads_into(e.as_ref(), &name, &mut list)
+                    .unwrap();
+                assert_eq!(list, m.excitation_loads(e.as_ref(), &name).unwrap());
+                assert!(list.iter().all(|l| l.source == format!("excitations[{i}]")));
+            }
+        }
+    }
+
     /// Moving an excitation's frequency in place gives the model a rebuild gives (forcing,
     /// damping, stiffness at several times), for a translation and for a rotation; a frequency
     /// the excitation rejects is an error naming it.

@@ -147,3 +147,33 @@ fn forcing_from_harmonic_loads_equals_sampling() {
     // 870 rpm is 4.5 x 193.3 rpm: no load projection, sampling instead (the same numbers).
     compare(&mut sys, units::rpm_to_rad_s(580.0 / 3.0));
 }
+
+/// The sources a continuation refinds at each parameter move, into a buffer left by another
+/// model (more sources, other names), equal the sources found afresh: Fig. 10's rotor with and
+/// without unbalance (the excitation and its 2x centripetal load: one source or two), in both
+/// orders.
+#[test]
+fn sources_into_a_reused_buffer_equal_fresh() {
+    use whirl_solvers::harmonic_balance::fundamental::{sources, sources_into, Source};
+    let models = [fig10_rotor(true).unwrap(), fig10_rotor(false).unwrap()];
+    let mut buf = vec![
+        Source {
+            name: "stale, longer than any source's name".into(),
+            omega: -1.0,
+        };
+        3
+    ];
+    let mut loads = Vec::new();
+    for (m, n) in models
+        .iter()
+        .zip([2, 1])
+        .chain(models.iter().zip([2, 1]).rev())
+    {
+        m.harmonic_loads_into(&mut loads).unwrap();
+        assert_eq!(loads, m.harmonic_loads().unwrap());
+        sources_into(m.as_ref(), &loads, &mut buf).unwrap();
+        let fresh = sources(m.as_ref()).unwrap();
+        assert_eq!(buf, fresh);
+        assert_eq!(fresh.len(), n);
+    }
+}

@@ -37,8 +37,9 @@
 //! `stability`, Hill's method runs at every point ([`stability`]): one more residual and
 //! Jacobian, the Hill matrices, and the eigenvalues of the companion matrix block by block over
 //! the uncoupled groups of unknowns. Measured on the fold case of `benches/benches/hb_fold.rs`
-//! (n = 5, H = 5, 190 points; a shared 2-core machine): ~11 us per point without stability,
-//! ~70 us with.
+//! (n = 5, H = 5, 190 points; a shared 2-core machine): ~12 us per point without stability
+//! (190 k instructions), ~60 us with (the Hill pass on two threads). Parameter moves, the
+//! harmonic loads and the sources allocate nothing ([`Model::harmonic_loads_into`]).
 //!
 //! # Entry points
 //!
