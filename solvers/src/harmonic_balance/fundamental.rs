@@ -49,8 +49,8 @@ pub fn sources_with(model: &dyn Model, loads: &[HarmonicLoad]) -> Result<Vec<Sou
     Ok(out)
 }
 
-/// As [`sources_with`], into `out` (cleared first), reusing its entries' names: a
-/// continuation's parameter moves find the sources again without allocating.
+/// As [`sources_with`], into `out` (overwritten; unspecified after an error), reusing its
+/// entries' names: a continuation's parameter moves find the sources again without allocating.
 pub fn sources_into(
     model: &dyn Model,
     loads: &[HarmonicLoad],
