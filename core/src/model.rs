@@ -158,32 +158,35 @@ pub trait Model: Send + Sync + Debug {
     }
 
     /// The forcing as a sum of harmonic loads (unbalance and every attached excitation), linear
-    /// in the excitation amplitudes; used by the steady-state harmonic response.
-    fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>>;
-    /// [`Model::harmonic_loads`] into `out` (overwritten), reusing its storage: a model that
-    /// writes through a [`LoadList`] allocates nothing once `out` has grown. The default
-    /// delegates to [`Model::harmonic_loads`].
-    fn harmonic_loads_into(&self, out: &mut Vec<HarmonicLoad>) -> Result<()> {
-        *out = self.harmonic_loads()?;
-        Ok(())
+    /// in the excitation amplitudes, into `out` (overwritten): used by the steady-state harmonic
+    /// response, and by harmonic-balance continuation at every parameter move. Writing through
+    /// a [`LoadList`] reuses `out`'s storage, so nothing is allocated once it has grown.
+    fn harmonic_loads_into(&self, out: &mut Vec<HarmonicLoad>) -> Result<()>;
+    /// [`Model::harmonic_loads_into`] into a new list.
+    fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>> {
+        let mut out = Vec::new();
+        self.harmonic_loads_into(&mut out)?;
+        Ok(out)
     }
     /// The harmonic loads a harmonic `excitation` would produce on this model (it need not be
-    /// attached); used by frequency-response sweeps. `source` names it in the result.
-    fn excitation_loads(
-        &self,
-        excitation: &dyn Excitation,
-        source: &str,
-    ) -> Result<Vec<HarmonicLoad>>;
-    /// [`Model::excitation_loads`] into `out` (overwritten), reusing its storage as
-    /// [`Model::harmonic_loads_into`] does (frequency-response sweeps call it per frequency).
+    /// attached), into `out` (overwritten, reusing its storage as
+    /// [`Model::harmonic_loads_into`] does); used by frequency-response sweeps, once per
+    /// frequency. `source` names it in the result.
     fn excitation_loads_into(
         &self,
         excitation: &dyn Excitation,
         source: &str,
         out: &mut Vec<HarmonicLoad>,
-    ) -> Result<()> {
-        *out = self.excitation_loads(excitation, source)?;
-        Ok(())
+    ) -> Result<()>;
+    /// [`Model::excitation_loads_into`] into a new list.
+    fn excitation_loads(
+        &self,
+        excitation: &dyn Excitation,
+        source: &str,
+    ) -> Result<Vec<HarmonicLoad>> {
+        let mut out = Vec::new();
+        self.excitation_loads_into(excitation, source, &mut out)?;
+        Ok(out)
     }
     /// The excitations attached to the model, in config order.
     fn excitations(&self) -> &[Box<dyn Excitation>];

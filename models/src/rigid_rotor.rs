@@ -697,12 +697,6 @@ impl Model for RigidRotor {
         write(&jqd, d_qd);
     }
 
-    fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>> {
-        let mut loads = Vec::new();
-        self.harmonic_loads_into(&mut loads)?;
-        Ok(loads)
-    }
-
     fn harmonic_loads_into(&self, loads: &mut Vec<HarmonicLoad>) -> Result<()> {
         let (m, om) = (self.mass, self.speed);
         let [ea, eb] = self.eccentricity;
@@ -723,16 +717,6 @@ impl Model for RigidRotor {
         }
         out.finish();
         Ok(())
-    }
-
-    fn excitation_loads(
-        &self,
-        excitation: &dyn Excitation,
-        source: &str,
-    ) -> Result<Vec<HarmonicLoad>> {
-        let mut loads = Vec::new();
-        self.excitation_loads_into(excitation, source, &mut loads)?;
-        Ok(loads)
     }
 
     fn excitation_loads_into(

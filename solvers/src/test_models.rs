@@ -143,16 +143,20 @@ impl Model for Oscillator {
             d_q[(i, i)] = 3.0 * self.k3[i] * q[i] * q[i];
         }
     }
-    fn harmonic_loads(&self) -> Result<Vec<HarmonicLoad>> {
-        Ok(vec![HarmonicLoad {
-            source: "load".into(),
-            harmonic: 1,
-            omega: self.omega,
-            fc: self.f0.clone(),
-            fs: vec![0.0; self.n],
-        }])
+    fn harmonic_loads_into(&self, out: &mut Vec<HarmonicLoad>) -> Result<()> {
+        let mut list = whirl_core::LoadList::new(out, self.n);
+        list.push("load", 1, self.omega)
+            .fc
+            .copy_from_slice(&self.f0);
+        list.finish();
+        Ok(())
     }
-    fn excitation_loads(&self, _e: &dyn Excitation, source: &str) -> Result<Vec<HarmonicLoad>> {
+    fn excitation_loads_into(
+        &self,
+        _e: &dyn Excitation,
+        source: &str,
+        _out: &mut Vec<HarmonicLoad>,
+    ) -> Result<()> {
         Err(whirl_core::Error::not_applicable(
             source,
             "the test oscillator takes no excitations",
