@@ -43,7 +43,8 @@ impl Config {
     }
 
     /// Builds the model with the excitations attached and validates every analysis against
-    /// it (names unique and usable as file names, indices in range, ranges not empty).
+    /// it (names unique and usable as file names, no two analyses writing the same file,
+    /// indices in range, ranges not empty).
     pub fn build(&self) -> Result<Box<dyn Model>> {
         if self.analyses.is_empty() {
             return Err(Error::invalid(
@@ -66,6 +67,7 @@ impl Config {
             }
             a.validate_in(&field, self, model.as_ref())?;
         }
+        crate::analyses::check_collisions(&self.analyses)?;
         Ok(model)
     }
 }

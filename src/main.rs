@@ -8,6 +8,10 @@
 //! - `whirl plugins [--markdown]`: list every plugin type and its fields.
 //!
 //! Errors are one line on stderr (`error: ...`) and exit code 1; usage errors exit with 2.
+//! A run with an incomplete analysis (a continuation stopped by `max_points`) writes its files
+//! (`summary.json` says `"complete": false`), prints one `error:` line per such analysis and
+//! exits with 3, unless `--allow-incomplete` is given. SIGINT and SIGTERM remove the output not
+//! yet committed and exit with 130 and 143.
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -40,6 +44,10 @@ enum Command {
         /// Skip the SVG and PNG plots.
         #[arg(long)]
         no_plots: bool,
+        /// Exit 0 even when an analysis is incomplete (a continuation stopped by max_points);
+        /// without it such a run still writes its files but exits with 3.
+        #[arg(long)]
+        allow_incomplete: bool,
     },
     /// Parse and validate CONFIG (model, excitations, every analysis) without running it.
     Check {
@@ -72,8 +80,16 @@ enum Command {
     },
 }
 
+/// Exit code of a run that wrote its files with an analysis incomplete.
+const EXIT_INCOMPLETE: u8 = 3;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = whirl::output::remove_uncommitted_on_signal() {
+        eprintln!("error: cannot install the SIGINT/SIGTERM handler: {e}");
+        return ExitCode::FAILURE;
+    }
+    let mut incomplete = false;
     let result = match cli.command {
         None => tables(&cli.out),
         Some(Command::Tables { out }) => tables(&out),
@@ -81,7 +97,20 @@ fn main() -> ExitCode {
             config,
             out,
             no_plots,
-        }) => run(&config, &out, !no_plots),
+            allow_incomplete,
+        }) => run(&config, &out, !no_plots).map(|report| {
+            for l in &report.incomplete {
+                let l = l.split_whitespace().collect::<Vec<_>>().join(" ");
+                if allow_incomplete {
+                    eprintln!("warning: {l} (allowed by --allow-incomplete)");
+                } else {
+                    eprintln!(
+                        "error: {l}; the files are written (summary.json says \"complete\": false); pass --allow-incomplete to accept it"
+                    );
+                    incomplete = true;
+                }
+            }
+        }),
         Some(Command::Check { config }) => whirl::run::check_file(&config).map(|l| println!("{l}")),
         Some(Command::Crosscheck {
             config,
@@ -99,6 +128,7 @@ fn main() -> ExitCode {
         }
     };
     match result {
+        Ok(()) if incomplete => ExitCode::from(EXIT_INCOMPLETE),
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let msg = e
@@ -119,10 +149,10 @@ fn context(plots: bool) -> Context {
     }
 }
 
-fn run(config: &Path, out: &Path, plots: bool) -> whirl_core::Result<()> {
+fn run(config: &Path, out: &Path, plots: bool) -> whirl_core::Result<whirl::RunReport> {
     let report = whirl::run_file(config, out, &context(plots))?;
     print_report(&report, out);
-    Ok(())
+    Ok(report)
 }
 
 fn print_report(report: &whirl::RunReport, out: &Path) {

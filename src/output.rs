@@ -1,16 +1,136 @@
-//! Output files: CSV formatting and atomic writes.
+//! Output files: CSV formatting and the all-or-nothing write of a run's files.
 //!
-//! [`write_all`] writes a set of in-memory files into a directory so that a reader never sees
-//! a half-written file: each goes to a hidden temporary file in the same directory first, and
-//! only when every one of them is complete are they renamed into place (a rename within a
-//! directory is atomic). If any write fails, the temporary files are removed and nothing
-//! appears.
+//! [`write_all`] writes a set of in-memory files into the output directory so that a reader can
+//! trust what it sees:
+//!
+//! 1. every file is written into one private temporary directory created inside the output
+//!    directory (`.whirl-XXXXXX`, random name, mode 0700, each file created exclusively), so
+//!    no predictable name exists that a planted link could redirect;
+//! 2. the previous `summary.json` is removed (the old run is no longer committed), then the
+//!    files are renamed into place one by one (a rename replaces a link at the target instead
+//!    of following it), and `summary.json` goes last: it is the commit record;
+//! 3. the files that the previous `summary.json` listed and this run does not write are removed;
+//!    anything else in the directory is left alone.
+//!
+//! If a write fails, the temporary directory is removed and the directory is as it was. On
+//! SIGINT or SIGTERM (with [`remove_uncommitted_on_signal`] installed, as the `whirl` command
+//! does) the temporary directory is removed before the process exits: a reader sees either
+//! the previous `summary.json` (nothing was renamed yet) or none (interrupted between the
+//! renames, which the handler waits out only while a rename is under way) or the new one.
 
 use crate::analyses::OutputFile;
 use crate::config::io_reason;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use whirl_core::{Error, Result};
+
+/// The commit record of a run, written last.
+pub const SUMMARY: &str = "summary.json";
+
+/// Temporary directories of the writes in progress. A writer holds the lock while it writes a
+/// file and during the whole rename phase; the signal handler takes it, removes what is
+/// listed, and exits.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Installs the SIGINT/SIGTERM handler of the `whirl` command (`signal-hook`): on a signal it
+/// waits for the file or rename step under way, removes every uncommitted temporary
+/// directory, prints one line on stderr and exits with 128 + the signal number (130, 143).
+pub fn remove_uncommitted_on_signal() -> std::io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::Builder::new()
+        .name("whirl-signals".into())
+        .spawn(move || {
+            if let Some(sig) = signals.forever().next() {
+                let dirs = pending();
+                for d in dirs.iter() {
+                    let _ = std::fs::remove_dir_all(d);
+                }
+                let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
+                let what = if dirs.is_empty() {
+                    "nothing was being written".to_string()
+                } else {
+                    format!(
+                        "removed the uncommitted output {}",
+                        dirs.iter()
+                            .map(|d| d.display().to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                eprintln!("error: interrupted by {name}: {what}");
+                std::process::exit(128 + sig);
+            }
+        })?;
+    Ok(())
+}
+
+/// A temporary directory listed in [`PENDING`] while it lives.
+struct Pending(tempfile::TempDir);
+
+impl Pending {
+    fn new(dir: &Path) -> std::io::Result<Pending> {
+        let mut b = tempfile::Builder::new();
+        b.prefix(".whirl-");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            b.permissions(std::fs::Permissions::from_mode(0o700));
+        }
+        let mut list = pending();
+        let t = b.tempdir_in(dir)?;
+        list.push(t.path().to_path_buf());
+        Ok(Pending(t))
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        pending().retain(|p| p != self.0.path());
+    }
+}
+
+/// A plain file name inside the output directory: no separator, not hidden, not `.`/`..`.
+fn plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && !name.contains(['/', '\\', '\0'])
+        && Path::new(name).file_name() == Some(std::ffi::OsStr::new(name))
+}
+
+/// The file names a `summary.json` lists: its top-level `files` and each analysis' `files`.
+pub fn summary_files(summary: &serde_json::Value) -> Vec<String> {
+    let names = |v: Option<&serde_json::Value>| -> Vec<String> {
+        v.and_then(|f| f.as_array())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|s| s.as_str().map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let mut v = names(summary.get("files"));
+    if let Some(a) = summary.get("analyses").and_then(|a| a.as_object()) {
+        for e in a.values() {
+            v.extend(names(e.get("files")));
+        }
+    }
+    v.sort();
+    v.dedup();
+    v
+}
+
+fn io_error(path: &Path, what: &str, e: &std::io::Error) -> Error {
+    Error::Io {
+        path: path.display().to_string(),
+        message: format!("{what}: {}", io_reason(e)),
+    }
+}
 
 /// A number for CSV and terminal output: the shortest text that reads back to the same f64,
 /// in exponent form outside 1e-4..1e7; `nan`, `inf`, `-inf` for non-finite values.
@@ -28,6 +148,61 @@ pub fn num(v: f64) -> String {
     } else {
         format!("{v:e}")
     }
+}
+
+/// `NaN`, `inf` or `-inf`, for messages about a non-finite `v`.
+pub fn non_finite_name(v: f64) -> &'static str {
+    if v.is_nan() {
+        "NaN"
+    } else if v > 0.0 {
+        "inf"
+    } else {
+        "-inf"
+    }
+}
+
+/// The first non-finite number in a CSV document: `(column, row, value)`, the row counted from
+/// 1 after the header. Cells that are not numbers (names, empty cells) are skipped; `nan`,
+/// `inf`, `infinity` in any case and sign count as numbers, as Rust parses them.
+pub fn first_non_finite(csv: &[u8]) -> Option<(String, usize, f64)> {
+    let text = String::from_utf8_lossy(csv);
+    let mut rows = text.lines().map(split_csv_line);
+    let header = rows.next()?;
+    for (r, cells) in rows.enumerate() {
+        for (c, cell) in cells.iter().enumerate() {
+            if let Ok(v) = cell.trim().parse::<f64>() {
+                if !v.is_finite() {
+                    let col = header
+                        .get(c)
+                        .cloned()
+                        .unwrap_or_else(|| format!("{}", c + 1));
+                    return Some((col, r + 1, v));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The cells of one CSV line as [`Csv::row`] writes them (quoted cells with `""` escapes).
+fn split_csv_line(line: &str) -> Vec<String> {
+    let mut cells = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(ch) = chars.next() {
+        match (ch, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => cells.push(std::mem::take(&mut cur)),
+            (c, _) => cur.push(c),
+        }
+    }
+    cells.push(cur);
+    cells
 }
 
 /// A CSV document built row by row.
@@ -74,10 +249,24 @@ impl Csv {
     }
 }
 
-/// Writes `files` into `dir` (created if missing), all or nothing (see the module doc).
-/// Returns the written paths.
+/// Writes `files` into `dir` (created if missing), all or nothing, `summary.json` last (see
+/// the module doc). Returns the written paths, in the order of `files`.
 pub fn write_all(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
     let shown = dir.display().to_string();
+    let mut names: Vec<&str> = Vec::with_capacity(files.len());
+    for f in files {
+        if !plain_name(&f.name) || names.contains(&f.name.as_str()) {
+            return Err(Error::Io {
+                path: dir.join(&f.name).display().to_string(),
+                message: if plain_name(&f.name) {
+                    "two outputs of this run have this name (nothing was written)".into()
+                } else {
+                    "not a plain file name (nothing was written)".into()
+                },
+            });
+        }
+        names.push(&f.name);
+    }
     let existed = dir.is_dir();
     if dir.exists() && !existed {
         return Err(Error::Io {
@@ -89,47 +278,94 @@ pub fn write_all(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
         path: shown.clone(),
         message: format!("cannot create the output directory: {}", io_reason(&e)),
     })?;
-    let mut temps: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(files.len());
-    let result = (|| -> Result<()> {
-        for f in files {
-            let target = dir.join(&f.name);
-            let temp = dir.join(format!(".{}.{}.tmp", f.name, std::process::id()));
-            temps.push((temp.clone(), target));
-            let write = || -> std::io::Result<()> {
-                let mut file = std::fs::File::create(&temp)?;
-                file.write_all(&f.bytes)?;
-                file.sync_all()
-            };
-            write().map_err(|e| Error::Io {
-                path: temp.display().to_string(),
-                message: format!("cannot write: {}", io_reason(&e)),
-            })?;
-        }
-        Ok(())
-    })();
-    if let Err(e) = result {
-        for (temp, _) in &temps {
-            let _ = std::fs::remove_file(temp);
-        }
-        if !existed {
-            let _ = std::fs::remove_dir(dir);
-        }
-        return Err(e);
+    let result = write_committed(dir, files);
+    if result.is_err() && !existed {
+        let _ = std::fs::remove_dir(dir);
     }
-    let mut written = Vec::with_capacity(temps.len());
-    for (temp, target) in &temps {
-        if let Err(e) = std::fs::rename(temp, target) {
-            for (t, _) in &temps {
-                let _ = std::fs::remove_file(t);
+    result
+}
+
+/// [`write_all`] once the directory exists.
+fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
+    let temp =
+        Pending::new(dir).map_err(|e| io_error(dir, "cannot create a temporary directory", &e))?;
+    let tdir = temp.0.path();
+    for f in files {
+        let _lock = pending();
+        let path = tdir.join(&f.name);
+        let write = || -> std::io::Result<()> {
+            let mut file = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)?;
+            file.write_all(&f.bytes)?;
+            file.sync_all()
+        };
+        write().map_err(|e| io_error(&path, "cannot write", &e))?;
+    }
+    // Nothing is replaced unless every target can be: a directory in the way fails here.
+    for f in files {
+        let target = dir.join(&f.name);
+        if let Ok(m) = std::fs::symlink_metadata(&target) {
+            if m.is_dir() {
+                return Err(Error::Io {
+                    path: target.display().to_string(),
+                    message: "a directory is in the way of an output file (nothing was written)"
+                        .into(),
+                });
             }
-            return Err(Error::Io {
-                path: target.display().to_string(),
-                message: format!("cannot move into place: {}", io_reason(&e)),
-            });
         }
-        written.push(target.clone());
     }
-    Ok(written)
+    let summary = dir.join(SUMMARY);
+    let old: Option<serde_json::Value> = std::fs::read(&summary)
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok());
+    let commit = files.iter().position(|f| f.name == SUMMARY);
+    let lock = pending();
+    if commit.is_some() {
+        match std::fs::remove_file(&summary) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io_error(&summary, "cannot replace", &e)),
+        }
+    }
+    let order = (0..files.len())
+        .filter(|&i| Some(i) != commit)
+        .chain(commit);
+    for i in order {
+        let name = &files[i].name;
+        if Some(i) == commit {
+            // The renames before the commit record are on disk before it.
+            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+        }
+        let target = dir.join(name);
+        std::fs::rename(tdir.join(name), &target).map_err(|e| {
+            io_error(
+                &target,
+                if commit.is_some() {
+                    "cannot move into place (no summary.json: the directory holds no committed run)"
+                } else {
+                    "cannot move into place"
+                },
+                &e,
+            )
+        })?;
+    }
+    let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+    drop(lock);
+    drop(temp);
+    // The files of the previous run that this one does not write.
+    if let (Some(old), Some(_)) = (old, commit) {
+        for name in summary_files(&old) {
+            if plain_name(&name) && !files.iter().any(|f| f.name == name) {
+                let p = dir.join(&name);
+                if std::fs::symlink_metadata(&p).is_ok_and(|m| !m.is_dir()) {
+                    let _ = std::fs::remove_file(&p);
+                }
+            }
+        }
+    }
+    Ok(files.iter().map(|f| dir.join(&f.name)).collect())
 }
 
 #[cfg(test)]

@@ -1,15 +1,19 @@
 //! Running a config: parse, build, run every analysis in memory, then write all files.
 //!
-//! Nothing is written unless every analysis succeeded; the files then go out atomically
-//! ([`crate::output::write_all`]). `summary.json` has one entry per analysis name:
+//! Nothing is written unless every analysis succeeded, wrote only the files it declared
+//! ([`crate::analyses::Analysis::output_files`]) and put no NaN or inf into a CSV; the files
+//! then go out all or nothing, `summary.json` last ([`crate::output::write_all`]).
+//! `summary.json` lists every file of the run and has one entry per analysis name:
 //!
 //! ```json
 //! { "whirl_version": "...", "config": "...", "model": "...", "excitations": ["..."],
-//!   "analyses": { "<name>": { "type": "campbell", "wall_time_s": 0.01,
+//!   "files": ["<name>.csv", ...],
+//!   "analyses": { "<name>": { "type": "campbell", "wall_time_s": 0.01, "complete": true,
 //!                             "files": ["<name>.csv", ...], "notes": [...], ... } } }
 //! ```
 //!
-//! where `...` are the analysis' own figures (critical speeds, peaks, amplitudes).
+//! where `...` are the analysis' own figures (critical speeds, peaks, amplitudes); an
+//! incomplete analysis has `"complete": false` and `"incomplete": "<why>"`.
 
 use crate::analyses::{Context, OutputFile};
 use crate::config::Config;
@@ -27,6 +31,46 @@ pub struct RunReport {
     pub lines: Vec<String>,
     /// The paths written (empty until [`write`]).
     pub written: Vec<PathBuf>,
+    /// One line per incomplete analysis: `analyses[0] ("fold"): <why>`.
+    pub incomplete: Vec<String>,
+}
+
+/// Checks what analysis `i` produced before anything is written: only the files it declared
+/// for `ctx`, and no NaN or inf in any of its CSVs (`analyses[0] ("h"): h.csv column
+/// amplitude_m row 3 is NaN: ...`, the row counted from 1 after the header).
+pub fn check_output(
+    i: usize,
+    analysis: &dyn crate::analyses::Analysis,
+    out: &crate::analyses::AnalysisOutput,
+    ctx: &Context,
+) -> Result<()> {
+    let context = format!("analyses[{i}] (\"{}\")", analysis.name());
+    let declared = analysis.output_files(ctx);
+    for f in &out.files {
+        if !declared.contains(&f.name) {
+            return Err(Error::numerical(
+                context,
+                format!(
+                    "produced {}, which is not among the files it declares ({}): a bug in whirl; nothing was written",
+                    f.name,
+                    declared.join(", ")
+                ),
+            ));
+        }
+        if f.name.ends_with(".csv") {
+            if let Some((col, row, v)) = crate::output::first_non_finite(&f.bytes) {
+                return Err(Error::numerical(
+                    context,
+                    format!(
+                        "{} column {col} row {row} is {}: no NaN or inf is ever written; nothing was written",
+                        f.name,
+                        crate::output::non_finite_name(v)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Prefixes an error with the analysis it came from.
@@ -63,6 +107,7 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
         let out = a
             .run_in(config, model.as_ref(), ctx)
             .map_err(|e| in_analysis(i, a.name(), e))?;
+        check_output(i, a.as_ref(), &out, ctx)?;
         let secs = t0.elapsed().as_secs_f64();
         let mut entry = Map::new();
         entry.insert("type".into(), json!(a.typetag_name()));
@@ -74,6 +119,14 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
         entry.insert("notes".into(), json!(out.notes));
         for (k, v) in out.summary {
             entry.insert(k, v);
+        }
+        entry.insert("complete".into(), json!(out.incomplete.is_none()));
+        if let Some(why) = &out.incomplete {
+            entry.insert("incomplete".into(), json!(why));
+            report.incomplete.push(format!(
+                "analyses[{i}] (\"{}\"): incomplete: {why}",
+                a.name()
+            ));
         }
         entries.insert(a.name().to_string(), Value::Object(entry));
         report.lines.push(format!(
@@ -106,8 +159,29 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
     Ok(report)
 }
 
-/// Writes the report's files into `out_dir`, all or nothing.
+/// Writes the report's files into `out_dir`, all or nothing, after adding the list of every
+/// file to `summary.json` (its `files`).
 pub fn write(report: &mut RunReport, out_dir: &Path) -> Result<()> {
+    let names: Vec<String> = report
+        .files
+        .iter()
+        .map(|f| f.name.clone())
+        .filter(|n| n != crate::output::SUMMARY)
+        .collect();
+    if let Some(f) = report
+        .files
+        .iter_mut()
+        .find(|f| f.name == crate::output::SUMMARY)
+    {
+        let mut v: Value = serde_json::from_slice(&f.bytes)
+            .map_err(|e| Error::numerical(crate::output::SUMMARY, e.to_string()))?;
+        if let Some(m) = v.as_object_mut() {
+            m.insert("files".into(), json!(names));
+        }
+        let text = serde_json::to_string_pretty(&v)
+            .map_err(|e| Error::numerical(crate::output::SUMMARY, e.to_string()))?;
+        f.bytes = (text + "\n").into_bytes();
+    }
     report.written = crate::output::write_all(out_dir, &report.files)?;
     Ok(())
 }

@@ -133,6 +133,10 @@ impl super::Analysis for Campbell {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(&self.name, &[""], &[""], ctx)
+    }
+
     fn validate(&self, field: &str, _model: &dyn Model) -> Result<()> {
         self.speeds_rpm.values(&format!("{field}.speeds_rpm"))?;
         Ok(())

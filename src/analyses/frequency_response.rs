@@ -92,6 +92,10 @@ impl super::Analysis for FrequencyResponse {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(&self.name, &[""], &[""], ctx)
+    }
+
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
         self.check(field, model).map(|_| ())
     }

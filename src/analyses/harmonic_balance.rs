@@ -61,6 +61,10 @@ impl super::Analysis for HarmonicBalance {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(&self.name, &["", "_harmonics"], &[""], ctx)
+    }
+
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
         self.params.validate().map_err(|e| in_table(field, e))?;
         if let Some(c) = &self.params.continuation {
@@ -178,6 +182,19 @@ impl HarmonicBalance {
                 }
             }
         }
+        let short: Vec<String> = sols
+            .iter()
+            .zip(speeds)
+            .filter_map(|(sol, rpm)| incomplete_reason(sol).map(|r| format!("at {rpm} rpm: {r}")))
+            .collect();
+        if !short.is_empty() {
+            out.incomplete = Some(format!(
+                "{} of {} speeds incomplete; {}",
+                short.len(),
+                sols.len(),
+                short[0]
+            ));
+        }
         let s = &mut out.summary;
         let first = &sols[0];
         s.insert(
@@ -208,6 +225,7 @@ impl HarmonicBalance {
             format!("{}_harmonics.csv", self.name),
             sol.harmonics_csv().to_string().into_bytes(),
         );
+        out.incomplete = incomplete_reason(sol);
         let param = sol.parameter;
         let stable = sol.points.iter().filter(|p| p.stable == Some(true)).count();
         let unstable = sol
@@ -312,6 +330,17 @@ fn turning_text(turning: &[f64]) -> String {
         .map(|v| format!("{v:.4}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// Why `sol` is incomplete (the solver's note on `max_points`), or `None`.
+fn incomplete_reason(sol: &HbSolution) -> Option<String> {
+    (!sol.complete).then(|| {
+        sol.notes
+            .iter()
+            .find(|n| n.starts_with("stopped after max_points"))
+            .cloned()
+            .unwrap_or_else(|| "the continuation ran out of max_points before stop".into())
+    })
 }
 
 fn incomplete_text(complete: bool) -> &'static str {

@@ -181,6 +181,10 @@ impl super::Analysis for HarmonicResponse {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(&self.name, &["", "_orbit"], &[""], ctx)
+    }
+
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
         if !(8..=100_000).contains(&self.samples_per_period) {
             return Err(Error::invalid(

@@ -56,12 +56,24 @@ pub struct AnalysisOutput {
     pub notes: Vec<String>,
     /// A few lines for the terminal.
     pub report: Vec<String>,
+    /// Why the result is incomplete (a continuation stopped by `max_points` before `stop`), or
+    /// `None`. The files are still written; `summary.json` says `"complete": false` and the CLI
+    /// exits with its own code unless `--allow-incomplete` is given.
+    pub incomplete: Option<String>,
 }
 
 impl AnalysisOutput {
     /// Adds a file.
     pub fn file(&mut self, name: String, bytes: Vec<u8>) {
         self.files.push(OutputFile { name, bytes });
+    }
+
+    /// Inserts `value` into the summary under `key`, refusing NaN and inf anywhere in it
+    /// (see [`summary_value`]).
+    pub fn set<T: Serialize + ?Sized>(&mut self, key: &str, value: &T) -> Result<()> {
+        let v = summary_value(key, value)?;
+        self.summary.insert(key.to_string(), v);
+        Ok(())
     }
 
     /// Renders `figure` as `<stem>.svg` and `<stem>.png`.
@@ -74,12 +86,74 @@ impl AnalysisOutput {
     }
 }
 
+/// `value` as JSON for `summary.json`, or an error naming the first NaN or inf in it
+/// (`summary.json: amax.disk is NaN`). serde_json turns a non-finite float into `null` without
+/// a word; this looks at the floats before that happens (through `serde-value`, which keeps
+/// them as they are), so summary figures go through here ([`AnalysisOutput::set`]).
+pub fn summary_value<T: Serialize + ?Sized>(what: &str, value: &T) -> Result<Value> {
+    let raw = serde_value::to_value(value)
+        .map_err(|e| whirl_core::Error::numerical(crate::output::SUMMARY, e.to_string()))?;
+    if let Some((path, v)) = non_finite_in(&raw, what) {
+        return Err(whirl_core::Error::numerical(
+            crate::output::SUMMARY,
+            format!(
+                "{path} is {} (no NaN or inf is ever written)",
+                crate::output::non_finite_name(v)
+            ),
+        ));
+    }
+    serde_json::to_value(value)
+        .map_err(|e| whirl_core::Error::numerical(crate::output::SUMMARY, e.to_string()))
+}
+
+/// The path and value of the first non-finite float in `v` (`path` names `v` itself).
+fn non_finite_in(v: &serde_value::Value, path: &str) -> Option<(String, f64)> {
+    use serde_value::Value as V;
+    match v {
+        V::F64(x) if !x.is_finite() => Some((path.to_string(), *x)),
+        V::F32(x) if !x.is_finite() => Some((path.to_string(), f64::from(*x))),
+        V::Option(Some(b)) | V::Newtype(b) => non_finite_in(b, path),
+        V::Seq(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| non_finite_in(x, &format!("{path}[{i}]"))),
+        V::Map(m) => m.iter().find_map(|(k, x)| {
+            let key = match k {
+                V::String(s) => s.clone(),
+                other => format!("{other:?}"),
+            };
+            non_finite_in(x, &format!("{path}.{key}"))
+        }),
+        _ => None,
+    }
+}
+
+/// `<stem>.svg` and `<stem>.png`, the files of [`AnalysisOutput::plot`].
+pub fn plot_files(stem: &str) -> [String; 2] {
+    [format!("{stem}.svg"), format!("{stem}.png")]
+}
+
+/// The usual file list of an analysis named `name`: `<name><suffix>.csv` for each of `csvs`,
+/// then, with plots on, `<name><suffix>.svg` and `.png` for each of `plots` (`""` is the bare
+/// name).
+pub fn files_of(name: &str, csvs: &[&str], plots: &[&str], ctx: &Context) -> Vec<String> {
+    let mut v: Vec<String> = csvs.iter().map(|s| format!("{name}{s}.csv")).collect();
+    if ctx.plots {
+        v.extend(plots.iter().flat_map(|s| plot_files(&format!("{name}{s}"))));
+    }
+    v
+}
+
 /// An analysis of a model: an `[[analyses]]` table with a `name` (naming its output files) and
 /// a `type`.
 #[typetag::serde(tag = "type")]
 pub trait Analysis: Send + Sync + Debug {
     /// The `name` field.
     fn name(&self) -> &str;
+    /// The names of the files [`Analysis::run`] writes with these settings (`ctx.plots`), known
+    /// before it runs: [`Config::build`] refuses two analyses that would write the same file,
+    /// and the runner refuses an output with a file not in this list.
+    fn output_files(&self, ctx: &Context) -> Vec<String>;
     /// Checks the fields against the built model before anything runs; `field` is this
     /// table's config path (`analyses[1]`) and errors name `field.<field>`.
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()>;
@@ -96,6 +170,50 @@ pub trait Analysis: Send + Sync + Debug {
         let _ = config;
         self.run(model, ctx)
     }
+}
+
+/// Refuses two analyses that would write the same file (or `summary.json`), naming both:
+/// `analyses[1].name: "a_fft" would write a_fft.csv, which analyses[0] ("a", time_response)
+/// also writes`. Checked with the plots on, so a config that passes is free of collisions with
+/// and without `--no-plots`.
+pub fn check_collisions(analyses: &[Box<dyn Analysis>]) -> Result<()> {
+    let ctx = Context {
+        plots: true,
+        ..Default::default()
+    };
+    let mut owner: std::collections::HashMap<String, usize> = Default::default();
+    for (i, a) in analyses.iter().enumerate() {
+        let field = format!("analyses[{i}].name");
+        for f in a.output_files(&ctx) {
+            if f == crate::output::SUMMARY {
+                return Err(whirl_core::Error::invalid(
+                    field,
+                    format!(
+                        "\"{}\" would write {f}, which is the run's own summary",
+                        a.name()
+                    ),
+                ));
+            }
+            match owner.get(&f) {
+                Some(&j) if j != i => {
+                    let o = &analyses[j];
+                    return Err(whirl_core::Error::invalid(
+                        field,
+                        format!(
+                            "\"{}\" would write {f}, which analyses[{j}] (\"{}\", {}) also writes",
+                            a.name(),
+                            o.name(),
+                            o.typetag_name()
+                        ),
+                    ));
+                }
+                _ => {
+                    owner.insert(f, i);
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Splits an analysis table into its `name` and the library's parameter struct `T` (which

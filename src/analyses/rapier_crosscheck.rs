@@ -121,6 +121,10 @@ impl super::Analysis for RapierCrosscheck {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(&self.name, &[""], &[""], ctx)
+    }
+
     fn validate(&self, field: &str, _model: &dyn Model) -> Result<()> {
         let p = &self.params;
         if p.dts.len() < 2 {

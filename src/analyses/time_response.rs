@@ -49,6 +49,15 @@ impl super::Analysis for TimeResponse {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(
+            &self.name,
+            &["", "_fft", "_poincare"],
+            &["_orbit", "_fft", "_poincare"],
+            ctx,
+        )
+    }
+
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
         self.params.validate(field)?;
         if let InitialState::State { q, qd } = &self.params.initial_state {
