@@ -38,7 +38,7 @@ enum Command {
     Run {
         /// The config file (TOML).
         config: PathBuf,
-        /// Output directory (created if missing; existing files of the same name are replaced).
+        /// Output directory (created if missing; see the README on what a run guarantees there).
         #[arg(long, value_name = "DIR", default_value = "whirl-out")]
         out: PathBuf,
         /// Skip the SVG and PNG plots.

@@ -12,11 +12,14 @@
 //! 3. the files that the previous `summary.json` listed and this run does not write are removed;
 //!    anything else in the directory is left alone.
 //!
-//! If a write fails, the temporary directory is removed and the directory is as it was. On
-//! SIGINT or SIGTERM (with [`remove_uncommitted_on_signal`] installed, as the `whirl` command
-//! does) the temporary directory is removed before the process exits: a reader sees either
-//! the previous `summary.json` (nothing was renamed yet) or none (interrupted between the
-//! renames, which the handler waits out only while a rename is under way) or the new one.
+//! If a write fails before the renames, the temporary directory is removed and the directory
+//! is as it was. On SIGINT or SIGTERM (with [`remove_uncommitted_on_signal`] installed, as the
+//! `whirl` command does) the handler waits for the file being written or, once the renames
+//! have begun, for all of them, then removes the temporary directory and exits: a reader sees
+//! the previous `summary.json` with its files or the new one with its files. Only a kill that
+//! cannot be caught (SIGKILL, a crash) or a failing rename leaves the directory without a
+//! `summary.json` (the old one is removed before the first rename), which then says that it
+//! holds no committed run.
 
 use crate::analyses::OutputFile;
 use crate::config::io_reason;
@@ -352,6 +355,9 @@ fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
         })?;
     }
     let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+    // Committed: the (now empty) temporary directory is no longer the handler's business.
+    let mut lock = lock;
+    lock.retain(|p| p != tdir);
     drop(lock);
     drop(temp);
     // The files of the previous run that this one does not write.
@@ -424,5 +430,85 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(names.len(), 1, "no temporary files left: {names:?}");
+    }
+
+    fn file(name: &str, text: &str) -> OutputFile {
+        OutputFile {
+            name: name.into(),
+            bytes: text.as_bytes().to_vec(),
+        }
+    }
+
+    #[test]
+    fn a_directory_in_the_way_fails_before_anything_is_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path();
+        std::fs::write(out.join("a.csv"), "old a\n").unwrap();
+        std::fs::write(out.join(SUMMARY), "{}\n").unwrap();
+        std::fs::create_dir(out.join("b.csv")).unwrap();
+        let files = [
+            file("a.csv", "new a\n"),
+            file("b.csv", "b\n"),
+            file(SUMMARY, "{\"n\":1}\n"),
+        ];
+        let e = write_all(out, &files).unwrap_err();
+        assert!(e.to_string().contains("a directory is in the way"), "{e}");
+        assert_eq!(
+            std::fs::read_to_string(out.join("a.csv")).unwrap(),
+            "old a\n"
+        );
+        assert_eq!(std::fs::read_to_string(out.join(SUMMARY)).unwrap(), "{}\n");
+        let mut names: Vec<_> = std::fs::read_dir(out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            ["a.csv", "b.csv", SUMMARY],
+            "no temporary directory left"
+        );
+        // Names that are not plain file names, or twice the same, are refused up front.
+        for bad in [
+            vec![file("../x.csv", "")],
+            vec![file(".hidden", "")],
+            vec![file("a/b.csv", "")],
+            vec![file("a.csv", ""), file("a.csv", "")],
+        ] {
+            assert!(write_all(out, &bad).is_err(), "{:?}", bad[0].name);
+        }
+        assert!(!dir.path().join("x.csv").exists());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn the_temporary_directory_is_private_and_listed_while_it_lives() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let p = Pending::new(dir.path()).unwrap();
+        let path = p.0.path().to_path_buf();
+        assert_eq!(path.parent(), Some(dir.path()));
+        assert!(path
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with(".whirl-"));
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o700);
+        assert!(pending().contains(&path));
+        drop(p);
+        assert!(!pending().contains(&path));
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn summary_files_are_the_top_level_and_per_analysis_lists() {
+        let v = serde_json::json!({
+            "files": ["a.csv", "b.csv"],
+            "analyses": { "a": { "files": ["a.csv", "a.svg"] }, "x": { "files": 3 } }
+        });
+        assert_eq!(summary_files(&v), ["a.csv", "a.svg", "b.csv"]);
+        assert!(summary_files(&serde_json::json!([1])).is_empty());
     }
 }

@@ -244,3 +244,77 @@ pub fn crosscheck_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<Run
     write(&mut report, out_dir)?;
     Ok(report)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analyses::{AnalysisOutput, Campbell};
+    use whirl_core::Values;
+
+    fn campbell(name: &str) -> Campbell {
+        Campbell {
+            name: name.into(),
+            speeds_rpm: Values::List(vec![0.0]),
+            damped: true,
+        }
+    }
+
+    fn output(files: &[(&str, &str)]) -> AnalysisOutput {
+        let mut out = AnalysisOutput::default();
+        for (n, text) in files {
+            out.file(n.to_string(), text.as_bytes().to_vec());
+        }
+        out
+    }
+
+    const PLOTS: Context = Context {
+        progress: false,
+        plots: true,
+    };
+
+    #[test]
+    fn a_non_finite_csv_cell_is_refused_naming_file_column_and_row() {
+        let a = campbell("h");
+        let csv = "speed_rpm,whirl_1,amplitude_m\n0,forward,1e-6\n100,\"back, ward\",2e-6\n200,backward,NaN\n";
+        let e = check_output(0, &a, &output(&[("h.csv", csv)]), &PLOTS).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "analyses[0] (\"h\"): h.csv column amplitude_m row 3 is NaN: no NaN or inf is ever written; nothing was written"
+        );
+        for (cell, shown) in [
+            ("inf", "inf"),
+            ("-inf", "-inf"),
+            ("-Infinity", "-inf"),
+            ("nan", "NaN"),
+        ] {
+            let csv = format!("t_s,x\n0,1\n1,2\n{cell},3\n");
+            let e = check_output(2, &a, &output(&[("h.csv", &csv)]), &PLOTS).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!("analyses[2] (\"h\"): h.csv column t_s row 3 is {shown}: no NaN or inf is ever written; nothing was written")
+            );
+        }
+        // Finite numbers, names, empty cells and the plots pass.
+        let ok = output(&[
+            ("h.csv", "a,b,c\n1e308,-0,\n,x,nano\n"),
+            ("h.svg", "<svg>NaN</svg>"),
+        ]);
+        check_output(0, &a, &ok, &PLOTS).unwrap();
+    }
+
+    #[test]
+    fn a_file_the_analysis_did_not_declare_is_refused() {
+        let a = campbell("h");
+        let e = check_output(1, &a, &output(&[("h_extra.csv", "a\n1\n")]), &PLOTS).unwrap_err();
+        assert!(
+            e.to_string().starts_with(
+                "analyses[1] (\"h\"): produced h_extra.csv, which is not among the files it declares (h.csv, h.svg, h.png)"
+            ),
+            "{e}"
+        );
+        // Plots declared only when they are on.
+        let no_plots = Context::default();
+        assert!(check_output(0, &a, &output(&[("h.svg", "")]), &no_plots).is_err());
+        assert!(check_output(0, &a, &output(&[("h.svg", "")]), &PLOTS).is_ok());
+    }
+}

@@ -530,3 +530,477 @@ fn harmonic_response_of_the_unbalance_is_the_circular_orbit() {
         ["steady_state.csv", "steady_state_orbit.csv", "summary.json"]
     );
 }
+
+// ---- The output directory: declared files, collisions, temp files, signals, incomplete runs.
+
+/// The fig7 model and excitations without its analyses.
+fn fig7_model() -> String {
+    let t = fig7_text();
+    t[..t.find("[[analyses]]").expect("analyses")].to_string()
+}
+
+const CAMPBELL: &str = "type = \"campbell\"\nspeeds_rpm = [0.0, 500.0, 1000.0]\n";
+const TIME_RESPONSE: &str = "type = \"time_response\"\nt_end = 0.05\noutput_step = 1.0e-3\nsolver = { type = \"rk4\", step = 1.0e-4 }\n";
+const HARMONIC_RESPONSE: &str = "type = \"harmonic_response\"\n";
+const HARMONIC_BALANCE: &str = "type = \"harmonic_balance\"\nharmonics = 3\n";
+
+/// `[[analyses]]` tables of (name, body).
+fn with_analyses(tables: &[(&str, &str)]) -> String {
+    let mut t = fig7_model();
+    for (name, body) in tables {
+        t.push_str(&format!("\n[[analyses]]\nname = \"{name}\"\n{body}"));
+    }
+    t
+}
+
+fn summary_of(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).expect("summary.json"))
+        .expect("summary.json parses")
+}
+
+fn sorted(mut v: Vec<String>) -> Vec<String> {
+    v.sort();
+    v
+}
+
+#[test]
+fn colliding_output_files_are_refused_at_check_naming_both_analyses() {
+    let cases = [
+        (
+            ("a", TIME_RESPONSE),
+            ("a_fft", CAMPBELL),
+            "analyses[1].name: \"a_fft\" would write a_fft.csv, which analyses[0] (\"a\", time_response) also writes",
+        ),
+        (
+            ("r", HARMONIC_RESPONSE),
+            ("r_orbit", CAMPBELL),
+            "analyses[1].name: \"r_orbit\" would write r_orbit.csv, which analyses[0] (\"r\", harmonic_response) also writes",
+        ),
+        (
+            ("h", HARMONIC_BALANCE),
+            ("h_harmonics", CAMPBELL),
+            "analyses[1].name: \"h_harmonics\" would write h_harmonics.csv, which analyses[0] (\"h\", harmonic_balance) also writes",
+        ),
+        // Only the plots collide: refused with and without --no-plots.
+        (
+            ("a", TIME_RESPONSE),
+            ("a_orbit", CAMPBELL),
+            "analyses[1].name: \"a_orbit\" would write a_orbit.svg, which analyses[0] (\"a\", time_response) also writes",
+        ),
+        // The later analysis' own files collide with the earlier one's.
+        (
+            ("a_poincare", CAMPBELL),
+            ("a", TIME_RESPONSE),
+            "analyses[1].name: \"a\" would write a_poincare.csv, which analyses[0] (\"a_poincare\", campbell) also writes",
+        ),
+    ];
+    for (first, second, line) in cases {
+        let config = with_analyses(&[first, second]);
+        let dir = tempfile::tempdir().expect("temp dir");
+        std::fs::write(dir.path().join("c.toml"), &config).expect("write");
+        let out = whirl(dir.path(), &["check", "c.toml"]);
+        assert_eq!(out.status.code(), Some(1));
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr),
+            format!("error: {line}\n")
+        );
+        let out = whirl(dir.path(), &["run", "c.toml", "--no-plots", "--out", "out"]);
+        assert_eq!(out.status.code(), Some(1));
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr),
+            format!("error: {line}\n")
+        );
+        expect_error(&config, &[line]);
+    }
+    // Names that only look alike are fine.
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("c.toml"),
+        with_analyses(&[("a", TIME_RESPONSE), ("a_x", CAMPBELL)]),
+    )
+    .expect("write");
+    assert_eq!(
+        whirl(dir.path(), &["check", "c.toml"]).status.code(),
+        Some(0)
+    );
+}
+
+/// Every shipped example writes exactly the files its analyses declare (with the plots on), and
+/// `summary.json` lists exactly those: the declared lists cannot drift from what is written.
+#[test]
+fn every_example_writes_exactly_the_files_it_declares() {
+    let ctx = whirl::analyses::Context {
+        plots: true,
+        progress: false,
+    };
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut n = 0;
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(example(""))
+        .expect("examples/")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().and_then(|x| x.to_str()) == Some("toml"))
+        .collect();
+    paths.sort();
+    for p in paths {
+        let config = whirl::Config::read(&p).expect("example parses");
+        let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+        let out_dir = dir.path().join(&stem);
+        let out = whirl(dir.path(), &["run", p.to_str().unwrap(), "--out", &stem]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{stem}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let summary = summary_of(&out_dir);
+        let mut all = Vec::new();
+        for a in &config.analyses {
+            let declared = a.output_files(&ctx);
+            let listed: Vec<String> =
+                serde_json::from_value(summary["analyses"][a.name()]["files"].clone())
+                    .expect("files list");
+            assert_eq!(
+                sorted(listed),
+                sorted(declared.clone()),
+                "{stem}: {}",
+                a.name()
+            );
+            all.extend(declared);
+        }
+        let top: Vec<String> =
+            serde_json::from_value(summary["files"].clone()).expect("top-level files");
+        assert_eq!(sorted(top), sorted(all.clone()), "{stem}");
+        all.push("summary.json".into());
+        assert_eq!(files_in(&out_dir), sorted(all), "{stem}: the directory");
+        n += 1;
+    }
+    assert!(n >= 20, "{n} examples");
+}
+
+#[cfg(unix)]
+#[test]
+fn planted_links_are_replaced_not_followed_and_nothing_outside_out_is_written() {
+    use std::os::unix::fs::symlink;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let outside = dir.path().join("outside");
+    std::fs::create_dir(&outside).expect("mkdir");
+    let victim = outside.join("victim.txt");
+    std::fs::write(&victim, "precious\n").expect("write");
+    let out_dir = dir.path().join("out");
+    std::fs::create_dir(&out_dir).expect("mkdir");
+    let names = ["c.csv", "c.svg", "c.png", "summary.json"];
+    // The old predictable temporary names for the next few hundred process ids, and the
+    // output names themselves, all pointing at the victim.
+    let last_pid: u32 = std::fs::read_to_string("/proc/sys/kernel/ns_last_pid")
+        .ok()
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or(std::process::id());
+    let mut planted = Vec::new();
+    for pid in last_pid..last_pid + 300 {
+        for n in names {
+            planted.push(format!(".{n}.{pid}.tmp"));
+        }
+    }
+    for p in &planted {
+        symlink(&victim, out_dir.join(p)).expect("symlink");
+    }
+    for n in names {
+        symlink(&victim, out_dir.join(n)).expect("symlink");
+    }
+    std::fs::write(dir.path().join("c.toml"), with_analyses(&[("c", CAMPBELL)])).expect("write");
+    let out = whirl(dir.path(), &["run", "c.toml", "--out", "out"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&victim).expect("victim"),
+        "precious\n"
+    );
+    assert_eq!(files_in(&outside), ["victim.txt"]);
+    assert_eq!(files_in(dir.path()), ["c.toml", "out", "outside"]);
+    for n in names {
+        let m = std::fs::symlink_metadata(out_dir.join(n)).expect("output");
+        assert!(m.file_type().is_file(), "{n} is a plain file now");
+    }
+    assert!(summary_of(&out_dir)["analyses"]["c"].is_object());
+    // The planted links are still there, untouched; no temporary entry is left.
+    let left: Vec<String> = files_in(&out_dir)
+        .into_iter()
+        .filter(|f| f.starts_with('.'))
+        .collect();
+    assert_eq!(left, sorted(planted));
+}
+
+#[test]
+fn a_rerun_removes_the_files_of_the_previous_summary_it_does_not_write() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out_dir = dir.path().join("out");
+    let run = |config: &str, extra: &[&str]| {
+        std::fs::write(dir.path().join("c.toml"), config).expect("write");
+        let mut args = vec!["run", "c.toml", "--out", "out"];
+        args.extend(extra);
+        let out = whirl(dir.path(), &args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&with_analyses(&[("a", CAMPBELL), ("b", CAMPBELL)]), &[]);
+    std::fs::write(out_dir.join("mine.txt"), "a user's file\n").expect("write");
+    assert_eq!(
+        files_in(&out_dir),
+        [
+            "a.csv",
+            "a.png",
+            "a.svg",
+            "b.csv",
+            "b.png",
+            "b.svg",
+            "mine.txt",
+            "summary.json"
+        ]
+    );
+    // Without b and without plots: b's files and a's plots go, the user's file stays.
+    run(&with_analyses(&[("a", CAMPBELL)]), &["--no-plots"]);
+    assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+    let top: Vec<String> =
+        serde_json::from_value(summary_of(&out_dir)["files"].clone()).expect("files");
+    assert_eq!(top, ["a.csv"]);
+    // A forged summary that lists paths outside the directory removes nothing there.
+    let outside = dir.path().join("victim.csv");
+    std::fs::write(&outside, "x\n").expect("write");
+    std::fs::write(
+        out_dir.join("summary.json"),
+        r#"{"files": ["../victim.csv", "/etc/hostname", ".hidden", "mine.txt/"]}"#,
+    )
+    .expect("write");
+    run(&with_analyses(&[("a", CAMPBELL)]), &["--no-plots"]);
+    assert!(outside.exists());
+    assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+}
+
+/// The bit of `sig` in the `SigCgt` mask of process `pid` (Linux): set once the process
+/// catches the signal.
+#[cfg(target_os = "linux")]
+fn catches(pid: u32, sig: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("SigCgt:"))
+                .and_then(|m| u64::from_str_radix(m.trim(), 16).ok())
+        })
+        .is_some_and(|m| m & (1 << (sig - 1)) != 0)
+}
+
+#[cfg(target_os = "linux")]
+fn terminate(pid: u32) {
+    let s = Command::new("kill")
+        .args(["-TERM", &pid.to_string()])
+        .status()
+        .expect("kill");
+    assert!(s.success());
+}
+
+/// A config whose run computes for seconds and writes about 130 MB (a time response of the
+/// Fig. 14 rotor recorded at 10 µs from t = 0).
+#[cfg(target_os = "linux")]
+fn long_config() -> String {
+    let t = std::fs::read_to_string(example("paper_fig14.toml")).expect("example");
+    let t = t
+        .replacen("t_end = 24.0", "t_end = 3.0 #", 1)
+        .replacen("output_from = 19.2", "output_from = 0.0 #", 1)
+        .replacen("output_step = 1.0e-4", "output_step = 1.0e-5", 1);
+    assert!(t.contains("t_end = 3.0") && t.contains("output_step = 1.0e-5"));
+    t
+}
+
+/// SIGTERM while the analyses compute: exit 143, one line, the previous run untouched.
+#[cfg(target_os = "linux")]
+#[test]
+fn sigterm_during_the_run_leaves_the_previous_output() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out_dir = dir.path().join("out");
+    std::fs::write(
+        dir.path().join("old.toml"),
+        with_analyses(&[("orbit", CAMPBELL)]),
+    )
+    .expect("write");
+    assert_eq!(
+        whirl(dir.path(), &["run", "old.toml", "--out", "out"])
+            .status
+            .code(),
+        Some(0)
+    );
+    let before: Vec<(String, Vec<u8>)> = files_in(&out_dir)
+        .into_iter()
+        .map(|f| {
+            let b = std::fs::read(out_dir.join(&f)).expect("read");
+            (f, b)
+        })
+        .collect();
+    std::fs::write(dir.path().join("c.toml"), long_config()).expect("write");
+    let child = Command::new(BIN)
+        .args(["run", "c.toml", "--out", "out"])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    while !catches(child.id(), 15) {
+        std::thread::yield_now();
+    }
+    terminate(child.id());
+    let out = child.wait_with_output().expect("wait");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert_eq!(
+        stderr,
+        "error: interrupted by SIGTERM: nothing was being written\n"
+    );
+    let after: Vec<(String, Vec<u8>)> = files_in(&out_dir)
+        .into_iter()
+        .map(|f| {
+            let b = std::fs::read(out_dir.join(&f)).expect("read");
+            (f, b)
+        })
+        .collect();
+    assert_eq!(after, before, "the previous run, byte for byte");
+}
+
+/// SIGTERM while the files are being written: the private temporary directory is removed and
+/// the directory holds one committed run, the previous or the new one, with exactly the files
+/// its summary.json lists.
+#[cfg(target_os = "linux")]
+#[test]
+fn sigterm_during_the_write_removes_the_uncommitted_files() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out_dir = dir.path().join("out");
+    std::fs::write(
+        dir.path().join("old.toml"),
+        with_analyses(&[("orbit", CAMPBELL)]),
+    )
+    .expect("write");
+    assert_eq!(
+        whirl(dir.path(), &["run", "old.toml", "--out", "out"])
+            .status
+            .code(),
+        Some(0)
+    );
+    let old_summary = std::fs::read(out_dir.join("summary.json")).expect("old summary");
+    std::fs::write(dir.path().join("c.toml"), long_config()).expect("write");
+    let child = Command::new(BIN)
+        .args(["run", "c.toml", "--out", "out", "--no-plots"])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Wait for the private directory to appear (the write phase has begun).
+    let temp = loop {
+        if let Some(t) = files_in(&out_dir)
+            .into_iter()
+            .find(|f| f.starts_with(".whirl-"))
+        {
+            break t;
+        }
+        std::thread::yield_now();
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        if let Ok(m) = std::fs::metadata(out_dir.join(&temp)) {
+            assert_eq!(m.permissions().mode() & 0o777, 0o700, "private");
+        }
+    }
+    terminate(child.id());
+    let out = child.wait_with_output().expect("wait");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(
+        stderr.starts_with("error: interrupted by SIGTERM: "),
+        "{stderr}"
+    );
+    let left = files_in(&out_dir);
+    assert!(
+        !left.iter().any(|f| f.starts_with('.')),
+        "no temporary entry: {left:?}"
+    );
+    let summary = std::fs::read(out_dir.join("summary.json")).expect("a committed summary");
+    // Whichever run is committed, the directory holds exactly the files its summary lists
+    // (the new run removes the old plots, which its predecessor's summary listed).
+    let v: serde_json::Value = serde_json::from_slice(&summary).expect("json");
+    let mut expected: Vec<String> = serde_json::from_value(v["files"].clone()).expect("files");
+    expected.push("summary.json".into());
+    assert_eq!(
+        left,
+        sorted(expected),
+        "committed: {}",
+        summary == old_summary
+    );
+}
+
+#[test]
+fn an_incomplete_continuation_exits_3_unless_allowed() {
+    let t = std::fs::read_to_string(example("hb_fold.toml")).expect("example");
+    let t = t.replacen("max_step = 0.5 }", "max_step = 0.5, max_points = 5 }", 1);
+    assert!(t.contains("max_points = 5"));
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("c.toml"), &t).expect("write");
+    let out = whirl(dir.path(), &["run", "c.toml", "--out", "out", "--no-plots"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with(
+            "error: analyses[0] (\"hb_fold\"): incomplete: stopped after max_points = 5 points"
+        ),
+        "{stderr}"
+    );
+    let o = dir.path().join("out");
+    assert_eq!(
+        files_in(&o),
+        ["hb_fold.csv", "hb_fold_harmonics.csv", "summary.json"]
+    );
+    let s = summary_of(&o);
+    assert_eq!(s["analyses"]["hb_fold"]["complete"], false);
+    assert_eq!(s["analyses"]["hb_fold"]["points"], 5);
+    let out = whirl(
+        dir.path(),
+        &[
+            "run",
+            "c.toml",
+            "--out",
+            "out",
+            "--no-plots",
+            "--allow-incomplete",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0));
+    // A complete run is 0 and says "complete": true.
+    let out = whirl(
+        dir.path(),
+        &[
+            "run",
+            example("hb_fold.toml").to_str().unwrap(),
+            "--out",
+            "full",
+            "--no-plots",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        summary_of(&dir.path().join("full"))["analyses"]["hb_fold"]["complete"],
+        true
+    );
+}

@@ -122,7 +122,12 @@ fn non_finite_in(v: &serde_value::Value, path: &str) -> Option<(String, f64)> {
                 V::String(s) => s.clone(),
                 other => format!("{other:?}"),
             };
-            non_finite_in(x, &format!("{path}.{key}"))
+            let at = if path.is_empty() {
+                key
+            } else {
+                format!("{path}.{key}")
+            };
+            non_finite_in(x, &at)
         }),
         _ => None,
     }
@@ -282,3 +287,53 @@ macro_rules! named_params_serde {
     };
 }
 pub(crate) use named_params_serde;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_values_refuse_nan_and_inf_that_serde_json_would_make_null() {
+        // What the net is for: serde_json writes NaN as null without a word.
+        assert_eq!(serde_json::json!(f64::NAN), Value::Null);
+        let mut out = AnalysisOutput::default();
+        out.set("amax", &[("disk", 1e-6), ("left", 2e-6)]).unwrap();
+        assert_eq!(
+            out.summary["amax"],
+            serde_json::json!([["disk", 1e-6], ["left", 2e-6]])
+        );
+        let mut m = std::collections::BTreeMap::new();
+        m.insert("disk", vec![Some(1.0), None, Some(f64::INFINITY)]);
+        let e = out.set("amax", &m).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "summary.json: amax.disk[2] is inf (no NaN or inf is ever written)"
+        );
+        let e = summary_value("leading_multiplier", &Some(f64::NAN)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "summary.json: leading_multiplier is NaN (no NaN or inf is ever written)"
+        );
+        assert_eq!(summary_value("x", &None::<f64>).unwrap(), Value::Null);
+        assert_eq!(
+            summary_value("x", &-f32::INFINITY).unwrap_err().to_string(),
+            "summary.json: x is -inf (no NaN or inf is ever written)"
+        );
+    }
+
+    #[test]
+    fn file_lists_follow_the_name_and_the_plots() {
+        let on = Context {
+            plots: true,
+            ..Default::default()
+        };
+        assert_eq!(
+            files_of("a", &["", "_fft"], &["_orbit"], &on),
+            ["a.csv", "a_fft.csv", "a_orbit.svg", "a_orbit.png"]
+        );
+        assert_eq!(
+            files_of("a", &["", "_fft"], &["_orbit"], &Context::default()),
+            ["a.csv", "a_fft.csv"]
+        );
+    }
+}

@@ -191,9 +191,7 @@ impl super::Analysis for RapierCrosscheck {
             ..Default::default()
         };
         out.file(format!("{}.csv", self.name), report.to_csv().into_bytes());
-        if let Value::Object(m) = serde_json::to_value(&report.summary)
-            .map_err(|e| Error::numerical("summary.json", e.to_string()))?
-        {
+        if let Value::Object(m) = super::summary_value("", &report.summary)? {
             for (k, v) in m {
                 if k != "notes" {
                     out.summary.insert(k, v);

@@ -89,9 +89,7 @@ impl super::Analysis for TimeResponse {
             format!("{}_poincare.csv", self.name),
             csv_bytes(&r.poincare)?,
         );
-        if let Value::Object(m) = serde_json::to_value(r.summary())
-            .map_err(|e| Error::numerical("summary.json", e.to_string()))?
-        {
+        if let Value::Object(m) = super::summary_value("", &r.summary())? {
             for (k, v) in m {
                 if k != "notes" {
                     out.summary.insert(k, v);
