@@ -169,22 +169,45 @@ pub fn non_finite_name(v: f64) -> &'static str {
 /// `inf`, `infinity` in any case and sign count as numbers, as Rust parses them.
 pub fn first_non_finite(csv: &[u8]) -> Option<(String, usize, f64)> {
     let text = String::from_utf8_lossy(csv);
-    let mut rows = text.lines().map(split_csv_line);
-    let header = rows.next()?;
-    for (r, cells) in rows.enumerate() {
-        for (c, cell) in cells.iter().enumerate() {
-            if let Ok(v) = cell.trim().parse::<f64>() {
-                if !v.is_finite() {
-                    let col = header
-                        .get(c)
-                        .cloned()
-                        .unwrap_or_else(|| format!("{}", c + 1));
-                    return Some((col, r + 1, v));
-                }
-            }
+    let mut lines = text.lines();
+    let header = split_csv_line(lines.next()?);
+    let bad = |c: usize, r: usize, cell: &str| -> Option<(String, usize, f64)> {
+        if !may_be_non_finite(cell) {
+            return None;
+        }
+        let v = cell.trim().parse::<f64>().ok().filter(|v| !v.is_finite())?;
+        let col = header
+            .get(c)
+            .cloned()
+            .unwrap_or_else(|| format!("{}", c + 1));
+        Some((col, r + 1, v))
+    };
+    for (r, line) in lines.enumerate() {
+        let found = if line.contains('"') {
+            let cells = split_csv_line(line);
+            cells.iter().enumerate().find_map(|(c, x)| bad(c, r, x))
+        } else {
+            line.split(',').enumerate().find_map(|(c, x)| bad(c, r, x))
+        };
+        if found.is_some() {
+            return found;
         }
     }
     None
+}
+
+/// False when `cell` cannot parse to a non-finite f64: no `n`/`i` (`nan`, `inf`, `infinity`),
+/// an exponent of at most two digits and at most 300 characters (an f64 overflows only past
+/// 1.8e308). A fast filter before `parse`, which decides the rest.
+fn may_be_non_finite(cell: &str) -> bool {
+    let b = cell.as_bytes();
+    if b.len() > 300 || b.iter().any(|c| matches!(c, b'n' | b'N' | b'i' | b'I')) {
+        return true;
+    }
+    match b.iter().position(|&c| c == b'e' || c == b'E') {
+        Some(p) => b[p + 1..].iter().filter(|c| c.is_ascii_digit()).count() > 2,
+        None => false,
+    }
 }
 
 /// The cells of one CSV line as [`Csv::row`] writes them (quoted cells with `""` escapes).

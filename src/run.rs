@@ -286,6 +286,8 @@ mod tests {
             ("-inf", "-inf"),
             ("-Infinity", "-inf"),
             ("nan", "NaN"),
+            ("1e400", "inf"),
+            ("-2.5E+309", "-inf"),
         ] {
             let csv = format!("t_s,x\n0,1\n1,2\n{cell},3\n");
             let e = check_output(2, &a, &output(&[("h.csv", &csv)]), &PLOTS).unwrap_err();
@@ -296,7 +298,10 @@ mod tests {
         }
         // Finite numbers, names, empty cells and the plots pass.
         let ok = output(&[
-            ("h.csv", "a,b,c\n1e308,-0,\n,x,nano\n"),
+            (
+                "h.csv",
+                "a,b,c\n1e308,-0,\n,x,nano\n1.7e-308,1e-400,-9.9e99\n",
+            ),
             ("h.svg", "<svg>NaN</svg>"),
         ]);
         check_output(0, &a, &ok, &PLOTS).unwrap();

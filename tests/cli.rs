@@ -845,15 +845,20 @@ fn sigterm_during_the_run_leaves_the_previous_output() {
         })
         .collect();
     std::fs::write(dir.path().join("c.toml"), long_config()).expect("write");
-    let child = Command::new(BIN)
+    let mut child = Command::new(BIN)
         .args(["run", "c.toml", "--out", "out"])
         .current_dir(dir.path())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("spawn");
+    // Once the handler is installed (the run then computes for seconds).
     while !catches(child.id(), 15) {
-        std::thread::yield_now();
+        assert!(
+            child.try_wait().expect("try_wait").is_none(),
+            "whirl ended before it caught SIGTERM"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(1));
     }
     terminate(child.id());
     let out = child.wait_with_output().expect("wait");
@@ -894,7 +899,7 @@ fn sigterm_during_the_write_removes_the_uncommitted_files() {
     );
     let old_summary = std::fs::read(out_dir.join("summary.json")).expect("old summary");
     std::fs::write(dir.path().join("c.toml"), long_config()).expect("write");
-    let child = Command::new(BIN)
+    let mut child = Command::new(BIN)
         .args(["run", "c.toml", "--out", "out", "--no-plots"])
         .current_dir(dir.path())
         .stdout(std::process::Stdio::piped())
@@ -909,7 +914,11 @@ fn sigterm_during_the_write_removes_the_uncommitted_files() {
         {
             break t;
         }
-        std::thread::yield_now();
+        assert!(
+            child.try_wait().expect("try_wait").is_none(),
+            "whirl ended before its write phase was seen (about 130 MB are written)"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(1));
     };
     #[cfg(unix)]
     {
