@@ -311,6 +311,24 @@ pub fn write_all(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
     result
 }
 
+/// The previous run's `summary.json` if it is a plain file (not a link, a FIFO or a device)
+/// of at most 64 MiB that parses.
+fn previous_summary(path: &Path) -> Option<serde_json::Value> {
+    use std::io::Read;
+    const LIMIT: u64 = 64 << 20;
+    let plain = |m: &std::fs::Metadata| m.is_file() && m.len() <= LIMIT;
+    if !std::fs::symlink_metadata(path).is_ok_and(|m| plain(&m)) {
+        return None;
+    }
+    let file = std::fs::File::open(path).ok()?;
+    if !file.metadata().is_ok_and(|m| plain(&m)) {
+        return None;
+    }
+    let mut bytes = Vec::new();
+    file.take(LIMIT).read_to_end(&mut bytes).ok()?;
+    serde_json::from_slice(&bytes).ok()
+}
+
 /// [`write_all`] once the directory exists.
 fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
     let temp =
@@ -343,9 +361,7 @@ fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
         }
     }
     let summary = dir.join(SUMMARY);
-    let old: Option<serde_json::Value> = std::fs::read(&summary)
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok());
+    let old = previous_summary(&summary);
     let commit = files.iter().position(|f| f.name == SUMMARY);
     let lock = pending();
     if commit.is_some() {

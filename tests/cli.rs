@@ -782,6 +782,21 @@ fn a_rerun_removes_the_files_of_the_previous_summary_it_does_not_write() {
     run(&with_analyses(&[("a", CAMPBELL)]), &["--no-plots"]);
     assert!(outside.exists());
     assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+    // A FIFO in place of summary.json is not read (that would block) but replaced.
+    #[cfg(unix)]
+    {
+        std::fs::remove_file(out_dir.join("summary.json")).expect("rm");
+        let s = Command::new("mkfifo")
+            .arg(out_dir.join("summary.json"))
+            .status()
+            .expect("mkfifo");
+        assert!(s.success());
+        run(&with_analyses(&[("a", CAMPBELL)]), &["--no-plots"]);
+        assert!(std::fs::symlink_metadata(out_dir.join("summary.json"))
+            .expect("summary")
+            .is_file());
+        assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+    }
 }
 
 /// The bit of `sig` in the `SigCgt` mask of process `pid` (Linux): set once the process
