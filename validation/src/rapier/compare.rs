@@ -97,13 +97,26 @@ pub struct CrosscheckSummary {
     /// The same, rapier extrapolated to dt -> 0.
     pub max_relative_error: f64,
     pub worst_quantity: String,
-    /// Median observed convergence order of the amplitudes (NaN with fewer than three dts).
+    /// Median observed convergence order of the amplitudes (NaN with fewer than three dts;
+    /// `null` in `summary.json`).
+    #[serde(serialize_with = "nan_as_null")]
     pub observed_order: f64,
-    /// Median convergence order of the RMS history difference.
+    /// Median convergence order of the RMS history difference (the same).
+    #[serde(serialize_with = "nan_as_null")]
     pub rms_order: f64,
     /// Max relative RMS history difference, per dt and extrapolated (last).
     pub rms_relative_difference: Vec<f64>,
     pub notes: Vec<String>,
+}
+
+/// A figure that is NaN when it is not available, serialized as `None` (`null`): said
+/// explicitly, so that a NaN from a bug is still refused by the CLI's check of summary values.
+fn nan_as_null<S: serde::Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    if v.is_nan() {
+        s.serialize_none()
+    } else {
+        s.serialize_some(v)
+    }
 }
 
 /// The full result: every row and the summary.
