@@ -56,12 +56,24 @@ pub struct AnalysisOutput {
     pub notes: Vec<String>,
     /// A few lines for the terminal.
     pub report: Vec<String>,
+    /// Why the result is incomplete (a continuation stopped by `max_points` before `stop`), or
+    /// `None`. The files are still written; `summary.json` says `"complete": false` and the CLI
+    /// exits with its own code unless `--allow-incomplete` is given.
+    pub incomplete: Option<String>,
 }
 
 impl AnalysisOutput {
     /// Adds a file.
     pub fn file(&mut self, name: String, bytes: Vec<u8>) {
         self.files.push(OutputFile { name, bytes });
+    }
+
+    /// Inserts `value` into the summary under `key`, refusing NaN and inf anywhere in it
+    /// (see [`summary_value`]).
+    pub fn set<T: Serialize + ?Sized>(&mut self, key: &str, value: &T) -> Result<()> {
+        let v = summary_value(key, value)?;
+        self.summary.insert(key.to_string(), v);
+        Ok(())
     }
 
     /// Renders `figure` as `<stem>.svg` and `<stem>.png`.
@@ -74,12 +86,79 @@ impl AnalysisOutput {
     }
 }
 
+/// `value` as JSON for `summary.json`, or an error naming the first NaN or inf in it
+/// (`summary.json: amax.disk is NaN`). serde_json turns a non-finite float into `null` without
+/// a word; this looks at the floats before that happens (through `serde-value`, which keeps
+/// them as they are), so summary figures go through here ([`AnalysisOutput::set`]).
+pub fn summary_value<T: Serialize + ?Sized>(what: &str, value: &T) -> Result<Value> {
+    let raw = serde_value::to_value(value)
+        .map_err(|e| whirl_core::Error::numerical(crate::output::SUMMARY, e.to_string()))?;
+    if let Some((path, v)) = non_finite_in(&raw, what) {
+        return Err(whirl_core::Error::numerical(
+            crate::output::SUMMARY,
+            format!(
+                "{path} is {} (no NaN or inf is ever written)",
+                crate::output::non_finite_name(v)
+            ),
+        ));
+    }
+    serde_json::to_value(value)
+        .map_err(|e| whirl_core::Error::numerical(crate::output::SUMMARY, e.to_string()))
+}
+
+/// The path and value of the first non-finite float in `v` (`path` names `v` itself).
+fn non_finite_in(v: &serde_value::Value, path: &str) -> Option<(String, f64)> {
+    use serde_value::Value as V;
+    match v {
+        V::F64(x) if !x.is_finite() => Some((path.to_string(), *x)),
+        V::F32(x) if !x.is_finite() => Some((path.to_string(), f64::from(*x))),
+        V::Option(Some(b)) | V::Newtype(b) => non_finite_in(b, path),
+        V::Seq(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| non_finite_in(x, &format!("{path}[{i}]"))),
+        V::Map(m) => m.iter().find_map(|(k, x)| {
+            let key = match k {
+                V::String(s) => s.clone(),
+                other => format!("{other:?}"),
+            };
+            let at = if path.is_empty() {
+                key
+            } else {
+                format!("{path}.{key}")
+            };
+            non_finite_in(x, &at)
+        }),
+        _ => None,
+    }
+}
+
+/// `<stem>.svg` and `<stem>.png`, the files of [`AnalysisOutput::plot`].
+pub fn plot_files(stem: &str) -> [String; 2] {
+    [format!("{stem}.svg"), format!("{stem}.png")]
+}
+
+/// The usual file list of an analysis named `name`: `<name><suffix>.csv` for each of `csvs`,
+/// then, with plots on, `<name><suffix>.svg` and `.png` for each of `plots` (`""` is the bare
+/// name).
+pub fn files_of(name: &str, csvs: &[&str], plots: &[&str], ctx: &Context) -> Vec<String> {
+    let mut v: Vec<String> = csvs.iter().map(|s| format!("{name}{s}.csv")).collect();
+    if ctx.plots {
+        v.extend(plots.iter().flat_map(|s| plot_files(&format!("{name}{s}"))));
+    }
+    v
+}
+
 /// An analysis of a model: an `[[analyses]]` table with a `name` (naming its output files) and
 /// a `type`.
 #[typetag::serde(tag = "type")]
 pub trait Analysis: Send + Sync + Debug {
     /// The `name` field.
     fn name(&self) -> &str;
+    /// The names of the files [`Analysis::run`] writes with these settings (`ctx.plots`), known
+    /// before it runs: [`Config::build`] refuses two analyses that would write the same file,
+    /// and the runner refuses an output with a file not in this list.
+    fn output_files(&self, ctx: &Context) -> Vec<String>;
     /// Checks the fields against the built model before anything runs; `field` is this
     /// table's config path (`analyses[1]`) and errors name `field.<field>`.
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()>;
@@ -96,6 +175,50 @@ pub trait Analysis: Send + Sync + Debug {
         let _ = config;
         self.run(model, ctx)
     }
+}
+
+/// Refuses two analyses that would write the same file (or `summary.json`), naming both:
+/// `analyses[1].name: "a_fft" would write a_fft.csv, which analyses[0] ("a", time_response)
+/// also writes`. Checked with the plots on, so a config that passes is free of collisions with
+/// and without `--no-plots`.
+pub fn check_collisions(analyses: &[Box<dyn Analysis>]) -> Result<()> {
+    let ctx = Context {
+        plots: true,
+        ..Default::default()
+    };
+    let mut owner: std::collections::HashMap<String, usize> = Default::default();
+    for (i, a) in analyses.iter().enumerate() {
+        let field = format!("analyses[{i}].name");
+        for f in a.output_files(&ctx) {
+            if f == crate::output::SUMMARY {
+                return Err(whirl_core::Error::invalid(
+                    field,
+                    format!(
+                        "\"{}\" would write {f}, which is the run's own summary",
+                        a.name()
+                    ),
+                ));
+            }
+            match owner.get(&f) {
+                Some(&j) if j != i => {
+                    let o = &analyses[j];
+                    return Err(whirl_core::Error::invalid(
+                        field,
+                        format!(
+                            "\"{}\" would write {f}, which analyses[{j}] (\"{}\", {}) also writes",
+                            a.name(),
+                            o.name(),
+                            o.typetag_name()
+                        ),
+                    ));
+                }
+                _ => {
+                    owner.insert(f, i);
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Splits an analysis table into its `name` and the library's parameter struct `T` (which
@@ -164,3 +287,53 @@ macro_rules! named_params_serde {
     };
 }
 pub(crate) use named_params_serde;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_values_refuse_nan_and_inf_that_serde_json_would_make_null() {
+        // What the net is for: serde_json writes NaN as null without a word.
+        assert_eq!(serde_json::json!(f64::NAN), Value::Null);
+        let mut out = AnalysisOutput::default();
+        out.set("amax", &[("disk", 1e-6), ("left", 2e-6)]).unwrap();
+        assert_eq!(
+            out.summary["amax"],
+            serde_json::json!([["disk", 1e-6], ["left", 2e-6]])
+        );
+        let mut m = std::collections::BTreeMap::new();
+        m.insert("disk", vec![Some(1.0), None, Some(f64::INFINITY)]);
+        let e = out.set("amax", &m).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "summary.json: amax.disk[2] is inf (no NaN or inf is ever written)"
+        );
+        let e = summary_value("leading_multiplier", &Some(f64::NAN)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "summary.json: leading_multiplier is NaN (no NaN or inf is ever written)"
+        );
+        assert_eq!(summary_value("x", &None::<f64>).unwrap(), Value::Null);
+        assert_eq!(
+            summary_value("x", &-f32::INFINITY).unwrap_err().to_string(),
+            "summary.json: x is -inf (no NaN or inf is ever written)"
+        );
+    }
+
+    #[test]
+    fn file_lists_follow_the_name_and_the_plots() {
+        let on = Context {
+            plots: true,
+            ..Default::default()
+        };
+        assert_eq!(
+            files_of("a", &["", "_fft"], &["_orbit"], &on),
+            ["a.csv", "a_fft.csv", "a_orbit.svg", "a_orbit.png"]
+        );
+        assert_eq!(
+            files_of("a", &["", "_fft"], &["_orbit"], &Context::default()),
+            ["a.csv", "a_fft.csv"]
+        );
+    }
+}

@@ -121,6 +121,10 @@ impl super::Analysis for RapierCrosscheck {
         &self.name
     }
 
+    fn output_files(&self, ctx: &Context) -> Vec<String> {
+        super::files_of(&self.name, &[""], &[""], ctx)
+    }
+
     fn validate(&self, field: &str, _model: &dyn Model) -> Result<()> {
         let p = &self.params;
         if p.dts.len() < 2 {
@@ -187,9 +191,7 @@ impl super::Analysis for RapierCrosscheck {
             ..Default::default()
         };
         out.file(format!("{}.csv", self.name), report.to_csv().into_bytes());
-        if let Value::Object(m) = serde_json::to_value(&report.summary)
-            .map_err(|e| Error::numerical("summary.json", e.to_string()))?
-        {
+        if let Value::Object(m) = super::summary_value("", &report.summary)? {
             for (k, v) in m {
                 if k != "notes" {
                     out.summary.insert(k, v);
