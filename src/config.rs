@@ -8,7 +8,7 @@
 
 use crate::analyses::Analysis;
 use serde::{Deserialize, Serialize};
-use whirl_core::{Error, Excitation, Model, ModelConfig, Result};
+use whirl_core::{Budget, Error, Excitation, Model, ModelConfig, Result};
 
 /// A whole config file.
 #[derive(Debug, Serialize, Deserialize)]
@@ -42,9 +42,15 @@ impl Config {
         Config::parse(&text, &shown)
     }
 
-    /// Builds the model with the excitations attached and validates every analysis against
-    /// it (names unique and usable as file names, indices in range, ranges not empty).
+    /// [`Config::build_within`] the default [`Budget`] (2000 MB per analysis).
     pub fn build(&self) -> Result<Box<dyn Model>> {
+        self.build_within(&Budget::default())
+    }
+
+    /// Builds the model with the excitations attached and validates every analysis against
+    /// it (names unique and usable as file names, indices in range, ranges not empty, sizes
+    /// within `budget`: [`Analysis::check_budget`]).
+    pub fn build_within(&self, budget: &Budget) -> Result<Box<dyn Model>> {
         if self.analyses.is_empty() {
             return Err(Error::invalid(
                 "analyses",
@@ -65,6 +71,7 @@ impl Config {
                 ));
             }
             a.validate_in(&field, self, model.as_ref())?;
+            a.check_budget(&field, model.as_ref(), budget)?;
         }
         Ok(model)
     }

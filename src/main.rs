@@ -7,6 +7,9 @@
 //! - `whirl crosscheck CONFIG.toml [--out DIR]`: only the rapier cross-check of a config's model.
 //! - `whirl plugins [--markdown]`: list every plugin type and its fields.
 //!
+//! `--max-output-mb MB` (any command, default 2000): the memory and output one analysis may
+//! take; a config whose estimated sizes exceed it is refused before it runs.
+//!
 //! Errors are one line on stderr (`error: ...`) and exit code 1; usage errors exit with 2.
 
 use clap::{Parser, Subcommand};
@@ -26,6 +29,10 @@ struct Cli {
     /// Output directory of the built-in reproduction (no command).
     #[arg(long, value_name = "DIR", default_value = "whirl-out")]
     out: PathBuf,
+    /// Largest in-memory result and output of one analysis (MB): a config whose estimated
+    /// samples, points or continuation would take more is refused before it runs.
+    #[arg(long, global = true, value_name = "MB", default_value_t = whirl_core::budget::DEFAULT_MAX_OUTPUT_MB)]
+    max_output_mb: u64,
 }
 
 #[derive(Subcommand)]
@@ -74,15 +81,23 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let budget = whirl_core::Budget::from_mb(cli.max_output_mb);
+    let context = |plots: bool| Context {
+        progress: true,
+        plots,
+        budget,
+    };
     let result = match cli.command {
-        None => tables(&cli.out),
-        Some(Command::Tables { out }) => tables(&out),
+        None => tables(&cli.out, &context(true)),
+        Some(Command::Tables { out }) => tables(&out, &context(true)),
         Some(Command::Run {
             config,
             out,
             no_plots,
-        }) => run(&config, &out, !no_plots),
-        Some(Command::Check { config }) => whirl::run::check_file(&config).map(|l| println!("{l}")),
+        }) => run(&config, &out, &context(!no_plots)),
+        Some(Command::Check { config }) => {
+            whirl::run::check_file(&config, &budget).map(|l| println!("{l}"))
+        }
         Some(Command::Crosscheck {
             config,
             out,
@@ -112,15 +127,8 @@ fn main() -> ExitCode {
     }
 }
 
-fn context(plots: bool) -> Context {
-    Context {
-        progress: true,
-        plots,
-    }
-}
-
-fn run(config: &Path, out: &Path, plots: bool) -> whirl_core::Result<()> {
-    let report = whirl::run_file(config, out, &context(plots))?;
+fn run(config: &Path, out: &Path, ctx: &Context) -> whirl_core::Result<()> {
+    let report = whirl::run_file(config, out, ctx)?;
     print_report(&report, out);
     Ok(())
 }
@@ -142,8 +150,8 @@ fn print_report(report: &whirl::RunReport, out: &Path) {
     );
 }
 
-fn tables(out: &Path) -> whirl_core::Result<()> {
-    let mut r = whirl::reproduce::reproduce(&context(true))?;
+fn tables(out: &Path, ctx: &Context) -> whirl_core::Result<()> {
+    let mut r = whirl::reproduce::reproduce(ctx)?;
     whirl::run::write(&mut r.report, out)?;
     print!("{}", r.text);
     println!(

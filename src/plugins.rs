@@ -232,7 +232,10 @@ pub const PLUGINS: &[PluginDoc] = &[
         kind: Kind::Solver,
         type_name: "rk4",
         summary: "Classical fourth-order Runge-Kutta, fixed step, on the first-order form; dense output by cubic Hermite interpolation.",
-        fields: &[req("step", "s", "the step h, > 0 (the last step is shortened to land on t_end)")],
+        fields: &[
+            req("step", "s", "the step h, > 0 (the last step is shortened to land on t_end)"),
+            opt("max_steps", "-", "10000000", "most steps; a run needing more (t_end / step) is refused before it starts"),
+        ],
     },
     PluginDoc {
         kind: Kind::Solver,
@@ -285,6 +288,7 @@ pub const PLUGINS: &[PluginDoc] = &[
             opt("alpha", "-", "0.0", "HHT alpha in [-1/3, 0]; 0 is plain Newmark"),
             opt("newton_tol", "-", "1e-10", "Newton convergence tolerance on the acceleration update, relative"),
             opt("max_iterations", "-", "20", "Newton iteration cap per step (the run fails beyond it)"),
+            opt("max_steps", "-", "10000000", "most steps; a run needing more (t_end / step) is refused before it starts"),
         ],
     },
     PluginDoc {
@@ -295,7 +299,7 @@ pub const PLUGINS: &[PluginDoc] = &[
                   (speed_rpm, f1_hz..fN_hz, whirl_1..whirl_N, zeta_1..zeta_N) and the Campbell diagram.",
         fields: &[
             req("name", "-", "names the output files and the summary entry"),
-            req("speeds_rpm", "rpm", "rotor speeds: a list [0.0, 100.0] or a range { start, stop, step }"),
+            req("speeds_rpm", "rpm", "rotor speeds: a list [0.0, 100.0] or a range { start, stop, step } (at most 1e7 points; about 2.4 kB each against --max-output-mb)"),
             opt(
                 "damped",
                 "-",
@@ -320,9 +324,9 @@ pub const PLUGINS: &[PluginDoc] = &[
             req(
                 "frequency_hz",
                 "Hz",
-                "excitation frequencies, each > 0: a list or a range { start, stop, step }",
+                "excitation frequencies, each > 0: a list or a range { start, stop, step } (at most 1e7 points; frequencies x speeds within --max-output-mb)",
             ),
-            req("speeds_rpm", "rpm", "rotor speeds: a list or a range { start, stop, step }"),
+            req("speeds_rpm", "rpm", "rotor speeds: a list or a range { start, stop, step } (at most 1e7 points)"),
         ],
     },
     PluginDoc {
@@ -359,7 +363,7 @@ pub const PLUGINS: &[PluginDoc] = &[
             req("name", "-", "names the output files and the summary entry"),
             req("t_end", "s", "end of the integration, > 0"),
             opt("output_from", "s", "0.0", "start of the recorded (steady-state) window, 0 <= output_from <= t_end"),
-            req("output_step", "s", "uniform output grid step (dense output), > 0"),
+            req("output_step", "s", "uniform output grid step (dense output), > 0; the samples and Poincare points must fit in --max-output-mb (about 0.8 kB a sample for the rigid rotor)"),
             opt(
                 "initial_state",
                 "-",
@@ -392,7 +396,7 @@ pub const PLUGINS: &[PluginDoc] = &[
         fields: &[
             req("name", "-", "names the output files and the summary entry"),
             req("harmonics", "-", "H >= 1, the highest harmonic of the fundamental"),
-            opt("samples", "-", "alias-free minimum", "N, AFT samples per period, >= 2H + 1"),
+            opt("samples", "-", "alias-free minimum", "N, AFT samples per period, >= 2H + 1; the AFT workspace must fit in --max-output-mb"),
             opt("fundamental_hz", "Hz", "common divisor of the excitation frequencies", "the fundamental frequency"),
             opt("max_denominator", "-", "16", "largest denominator q of a frequency ratio p/q still called commensurate"),
             opt("newton_tolerance", "-", "1e-10", "Newton converged when ||R|| <= newton_tolerance ||P F||"),
@@ -415,7 +419,7 @@ pub const PLUGINS: &[PluginDoc] = &[
             req("continuation.step", "Hz or rpm", "initial arc-length step, > 0"),
             opt("continuation.min_step", "Hz or rpm", "step / 1000", "smallest step before the continuation is stuck"),
             opt("continuation.max_step", "Hz or rpm", "10 step", "largest step"),
-            opt("continuation.max_points", "-", "2000", "most points"),
+            opt("continuation.max_points", "-", "2000", "most points (times the speeds); they must fit in --max-output-mb"),
             opt("continuation.corrector_iterations", "-", "10", "Newton iterations of one corrector before the step is halved"),
             opt(
                 "speeds_rpm",
@@ -436,7 +440,7 @@ pub const PLUGINS: &[PluginDoc] = &[
                   observed_order in summary.json, and the overlaid orbits. All fields optional. `whirl crosscheck CONFIG` runs only this.",
         fields: &[
             req("name", "-", "names the output files and the summary entry"),
-            opt("dts", "s", "[5e-5, 2.5e-5, 1.25e-5]", "rapier time steps, coarse to fine, at least two (three for the observed order)"),
+            opt("dts", "s", "[5e-5, 2.5e-5, 1.25e-5]", "rapier time steps, coarse to fine, at least two (three for the observed order); the steps over the window must fit in --max-output-mb"),
             opt(
                 "window",
                 "-",

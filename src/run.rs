@@ -55,7 +55,7 @@ fn in_analysis(i: usize, name: &str, e: Error) -> Error {
 
 /// Runs every analysis of `config` in memory; `source` names the config in `summary.json`.
 pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunReport> {
-    let model = config.build()?;
+    let model = config.build_within(&ctx.budget)?;
     let mut report = RunReport::default();
     let mut entries = Map::new();
     for (i, a) in config.analyses.iter().enumerate() {
@@ -121,10 +121,11 @@ pub fn run_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<RunReport>
 }
 
 /// Parses and validates the config at `path` (model, excitations, every analysis) without
-/// running anything; returns a one-line description of what it would run.
-pub fn check_file(path: &Path) -> Result<String> {
+/// running anything, the sizes against `budget`; returns a one-line description of what it
+/// would run.
+pub fn check_file(path: &Path, budget: &whirl_core::Budget) -> Result<String> {
     let config = Config::read(path)?;
-    config.build()?;
+    config.build_within(budget)?;
     Ok(format!(
         "{}: ok: {}; {} excitation(s); analyses: {}",
         path.display(),

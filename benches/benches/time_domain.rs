@@ -59,9 +59,7 @@ fn bench_solvers(c: &mut Criterion) {
             s.integrate().unwrap()
         })
     });
-    let rk4 = Rk4Params {
-        step: FIG14_RK4_STEP,
-    };
+    let rk4 = Rk4Params::new(FIG14_RK4_STEP);
     g.bench_function("whirl_rk4", |b| {
         b.iter(|| whirl_benches::fig14_run(&rk4, model.as_ref()))
     });

@@ -46,7 +46,7 @@ fn main() {
         error(&d, &r)
     );
     for h in [1e-4, 5e-5, 4e-5, 2.5e-5, 2e-5, 1e-5] {
-        let (x, ev, w) = history(&Rk4Params { step: h }, model.as_ref());
+        let (x, ev, w) = history(&Rk4Params::new(h), model.as_ref());
         println!(
             "rk4 h = {h:e}: error {:.3e}, {ev} evaluations, {w:.4} s",
             error(&x, &r)

@@ -13,12 +13,7 @@ fn main() {
     let solvers: Vec<(&str, Box<dyn Solver>)> = vec![
         ("whirl_dopri5", Box::new(fig14_dopri5())),
         ("whirl_dop853", Box::new(fig14_dop853())),
-        (
-            "whirl_rk4",
-            Box::new(Rk4Params {
-                step: FIG14_RK4_STEP,
-            }),
-        ),
+        ("whirl_rk4", Box::new(Rk4Params::new(FIG14_RK4_STEP))),
         (
             "whirl_newmark",
             Box::new(NewmarkParams::new(FIG14_NEWMARK_STEP)),

@@ -20,6 +20,7 @@
 
 pub mod analysis;
 pub mod bearing;
+pub mod budget;
 pub mod error;
 pub mod excitation;
 pub mod math;
@@ -30,6 +31,7 @@ pub mod solver;
 pub mod units;
 
 pub use bearing::{BearingCoefficients, BearingLaw};
+pub use budget::Budget;
 pub use error::{Error, Result};
 pub use excitation::{excitation_field, BaseDof, BaseMotion, Excitation, HarmonicMotion};
 pub use model::{HarmonicLoad, LoadList, Model, ModelConfig, OrbitPoint, WhirlPair};

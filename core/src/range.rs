@@ -13,9 +13,12 @@ pub struct Range {
 }
 
 impl Range {
-    /// The values, computed as `start + i step` (no accumulated round-off); `stop` is included
-    /// when it lies on the grid to within 1e-9 of a step.
-    pub fn values(&self, field: &str) -> Result<Vec<f64>> {
+    /// The most points a range may have.
+    pub const MAX_POINTS: u64 = 10_000_000;
+
+    /// The number of values (see [`Range::values`]), checked before anything is allocated: a
+    /// count above [`Range::MAX_POINTS`] (or one that overflows, `step = 1e-300`) is "too many".
+    pub fn count(&self, field: &str) -> Result<u64> {
         let Range { start, stop, step } = *self;
         crate::error::require_finite(field, &[start, stop, step])?;
         if step <= 0.0 {
@@ -30,13 +33,29 @@ impl Range {
                 format!("reversed range: stop {stop} < start {start}"),
             ));
         }
-        let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-        if n > 10_000_000 {
+        // In floating point first: (stop - start) / step may overflow any integer type.
+        let n = crate::budget::grid_points(stop - start, step);
+        if !(n <= Self::MAX_POINTS as f64) {
             return Err(Error::invalid(
                 field,
-                format!("{n} points is too many (at most 1e7)"),
+                format!(
+                    "{} points is too many (at most 1e7)",
+                    if n < 1e16 {
+                        format!("{n}")
+                    } else {
+                        crate::budget::sci(n)
+                    }
+                ),
             ));
         }
+        Ok(n as u64)
+    }
+
+    /// The values, computed as `start + i step` (no accumulated round-off); `stop` is included
+    /// when it lies on the grid to within 1e-9 of a step.
+    pub fn values(&self, field: &str) -> Result<Vec<f64>> {
+        let n = self.count(field)?;
+        let Range { start, step, .. } = *self;
         Ok((0..n).map(|i| start + i as f64 * step).collect())
     }
 }
@@ -50,6 +69,15 @@ pub enum Values {
 }
 
 impl Values {
+    /// The number of values, without building them (an explicit list's length, or
+    /// [`Range::count`]).
+    pub fn count(&self, field: &str) -> Result<u64> {
+        match self {
+            Values::List(v) => Ok(v.len() as u64),
+            Values::Range(r) => r.count(field),
+        }
+    }
+
     /// The values; an empty list or a non-finite entry is an error naming `field`.
     pub fn values(&self, field: &str) -> Result<Vec<f64>> {
         let v = match self {
@@ -102,5 +130,36 @@ mod tests {
         assert!(e.to_string().starts_with("a.b.step"), "{e}");
         let e = Values::List(vec![]).values("s").unwrap_err();
         assert!(e.to_string().contains("empty"));
+    }
+
+    #[test]
+    fn overflowing_counts_are_too_many_not_empty() {
+        // (stop - start) / step = 1e303 overflows every integer type; it wrapped to 0 points
+        // and was reported as "is empty".
+        for step in [1e-300, 1e-12, 1e-6] {
+            let r = Range {
+                start: 0.0,
+                stop: 1000.0,
+                step,
+            };
+            let e = Values::Range(r).values("s").unwrap_err().to_string();
+            assert!(e.starts_with("s: ") && e.contains("too many"), "{e}");
+            assert_eq!(r.count("s").unwrap_err().to_string(), e);
+        }
+        let e = Range {
+            start: 0.0,
+            stop: 1000.0,
+            step: 1e-300,
+        }
+        .count("s")
+        .unwrap_err();
+        assert_eq!(e.to_string(), "s: 1.0e303 points is too many (at most 1e7)");
+        let r = Range {
+            start: 0.0,
+            stop: 1.0,
+            step: 1e-6,
+        };
+        assert_eq!(r.count("s").unwrap(), 1_000_001);
+        assert_eq!(r.values("s").unwrap().len(), 1_000_001);
     }
 }

@@ -288,6 +288,9 @@ impl Solver for Dop853Params {
         }
         .validate(field)
     }
+    fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
     fn start(
         &self,
         problem: &mut Problem<'_>,

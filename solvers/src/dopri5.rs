@@ -134,6 +134,9 @@ impl Solver for Dopri5Params {
         }
         .validate(field)
     }
+    fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
     fn start(
         &self,
         problem: &mut Problem<'_>,

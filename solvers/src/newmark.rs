@@ -18,7 +18,8 @@
 //! time-invariant). Dense output: cubic Hermite interpolation of q (with q') and of q' (with a).
 //!
 //! Config: `solver = { type = "newmark", step = 1.0e-5 }` (optional `gamma`, `beta`, `alpha`,
-//! `newton_tol`, `max_iterations`).
+//! `newton_tol`, `max_iterations`, `max_steps`: default 1e7, a run needing more, `t_end / step`,
+//! is refused before it starts).
 
 use crate::rk4::hermite;
 use serde::{Deserialize, Serialize};
@@ -48,6 +49,9 @@ pub struct NewmarkParams {
     /// Newton iteration cap per step (default 20).
     #[serde(default = "default_iter")]
     pub max_iterations: u32,
+    /// Most steps of one run (default 1e7); a longer run is refused before it starts.
+    #[serde(default = "crate::rk4::default_max_steps")]
+    pub max_steps: u64,
 }
 
 fn default_tol() -> f64 {
@@ -67,6 +71,7 @@ impl NewmarkParams {
             alpha: 0.0,
             newton_tol: default_tol(),
             max_iterations: default_iter(),
+            max_steps: crate::rk4::FIXED_STEP_MAX_STEPS,
         }
     }
     /// The (gamma, beta) in use.
@@ -102,7 +107,16 @@ impl Solver for NewmarkParams {
                 "must be >= 1",
             ));
         }
+        if self.max_steps == 0 {
+            return Err(Error::invalid(format!("{field}.max_steps"), "must be >= 1"));
+        }
         Ok(())
+    }
+    fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
+    fn steps_for(&self, span: f64) -> Option<f64> {
+        Some(crate::rk4::fixed_steps(span, self.step))
     }
     fn start(
         &self,
@@ -123,7 +137,7 @@ impl Solver for NewmarkParams {
             max_iter: self.max_iterations,
             t0,
             t_end,
-            steps: ((t_end - t0) / self.step - 1e-9).ceil().max(1.0) as u64,
+            steps: crate::rk4::fixed_steps(t_end - t0, self.step) as u64,
             i: 0,
             t: t0,
             t_prev: t0,

@@ -10,12 +10,13 @@
 //! interpolant through both ends' values and derivatives (`f` at the end is the next step's
 //! `k1`, so it costs nothing): 4 evaluations per step, plus one at the start.
 //!
-//! Config: `solver = { type = "rk4", step = 1.0e-5 }`.
+//! Config: `solver = { type = "rk4", step = 1.0e-5 }` (`max_steps`, default 1e7: a run over
+//! `t_end` needing more steps, `t_end / step`, is refused before it starts).
 
 use serde::{Deserialize, Serialize};
 use whirl_core::error::require_positive;
 use whirl_core::solver::{solver_error, Problem, Solver, SolverStats, Step, Stepper};
-use whirl_core::Result;
+use whirl_core::{Error, Result};
 
 /// Parameters of the classical RK4 solver (`type = "rk4"`), fixed step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,6 +24,32 @@ use whirl_core::Result;
 pub struct Rk4Params {
     /// The step h (s).
     pub step: f64,
+    /// Most steps of one run (default 1e7); a longer run is refused before it starts.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+/// The default `max_steps` of the fixed-step solvers (`rk4`, `newmark`): 1e7 steps, about
+/// a minute of a 5-DOF model.
+pub const FIXED_STEP_MAX_STEPS: u64 = 10_000_000;
+
+pub(crate) fn default_max_steps() -> u64 {
+    FIXED_STEP_MAX_STEPS
+}
+
+/// The steps of a fixed-step run over `span` with step `h` (the last one shortened).
+pub(crate) fn fixed_steps(span: f64, h: f64) -> f64 {
+    (span / h - 1e-9).ceil().max(1.0)
+}
+
+impl Rk4Params {
+    /// Step `step` (s), the default `max_steps`.
+    pub fn new(step: f64) -> Self {
+        Rk4Params {
+            step,
+            max_steps: FIXED_STEP_MAX_STEPS,
+        }
+    }
 }
 
 #[typetag::serde(name = "rk4")]
@@ -31,7 +58,17 @@ impl Solver for Rk4Params {
         "rk4"
     }
     fn validate(&self, field: &str) -> Result<()> {
-        require_positive(&format!("{field}.step"), self.step)
+        require_positive(&format!("{field}.step"), self.step)?;
+        if self.max_steps == 0 {
+            return Err(Error::invalid(format!("{field}.max_steps"), "must be >= 1"));
+        }
+        Ok(())
+    }
+    fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
+    fn steps_for(&self, span: f64) -> Option<f64> {
+        Some(fixed_steps(span, self.step))
     }
     fn start(
         &self,
@@ -45,7 +82,7 @@ impl Solver for Rk4Params {
             h: self.step,
             t0,
             t_end,
-            steps: ((t_end - t0) / self.step - 1e-9).ceil().max(1.0) as u64,
+            steps: fixed_steps(t_end - t0, self.step) as u64,
             i: 0,
             t: t0,
             t_prev: t0,

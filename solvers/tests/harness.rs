@@ -55,7 +55,7 @@ fn solvers() -> Vec<(
             "rk4",
             4.0,
             vec![40, 80, 160, 320],
-            Box::new(|h| Box::new(Rk4Params { step: h })),
+            Box::new(|h| Box::new(Rk4Params::new(h))),
         ),
         (
             "dopri5 (steps pinned by h0 = h_max = h, tolerances loose)",
@@ -277,7 +277,7 @@ fn solver_err(e: Error) -> (String, f64, String) {
 fn bad_parameters_name_the_field() {
     let m = oscillator();
     let cases: Vec<(Box<dyn Solver>, &str)> = vec![
-        (Box::new(Rk4Params { step: 0.0 }), "solver.step"),
+        (Box::new(Rk4Params::new(0.0)), "solver.step"),
         (Box::new(NewmarkParams::new(-1.0)), "solver.step"),
         (
             Box::new(Dopri5Params {
@@ -369,7 +369,7 @@ fn failing_runs_name_solver_and_time() {
     let stiff = Oscillator::damped(1.0, 0.0, 1e8);
     let (s, t, msg) = solver_err(
         integrate(
-            &Rk4Params { step: 0.01 },
+            &Rk4Params::new(0.01),
             &stiff,
             0.0,
             &[1.0, 0.0],
@@ -523,7 +523,7 @@ fn time_response_errors_and_tables() {
         (params(d5(), 1.0, 0.0, 0.0), "output_step"),
         (params(d5(), 0.0, 0.0, 0.01), "t_end"),
         (
-            params(Box::new(Rk4Params { step: -1.0 }), 1.0, 0.0, 0.01),
+            params(Box::new(Rk4Params::new(-1.0)), 1.0, 0.0, 0.01),
             "solver.step",
         ),
     ] {
@@ -542,7 +542,7 @@ fn time_response_errors_and_tables() {
     let stiff = Oscillator::damped(1.0, 0.0, 1e8);
     let e = time_response(
         &stiff,
-        &params(Box::new(Rk4Params { step: 0.01 }), 100.0, 0.0, 0.01),
+        &params(Box::new(Rk4Params::new(0.01)), 100.0, 0.0, 0.01),
     )
     .unwrap_err();
     assert!(
@@ -630,7 +630,7 @@ fn dense_output_between_steps() {
             }),
             1e-9,
         ),
-        (Box::new(Rk4Params { step: 1e-3 }), 1e-9),
+        (Box::new(Rk4Params::new(1e-3)), 1e-9),
         (Box::new(NewmarkParams::new(1e-4)), 1e-6),
     ];
     for (s, tol) in cases {
@@ -650,4 +650,137 @@ fn dense_output_between_steps() {
         );
         assert!(worst < tol, "{}: {worst}", s.name());
     }
+}
+
+/// A fixed-step solver that does not say its step count in advance (as an adaptive one): the
+/// driver alone must stop it at `max_steps`.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct Unannounced {
+    step: f64,
+    max_steps: u64,
+}
+
+struct UnannouncedStepper {
+    h: f64,
+    t: f64,
+    t_prev: f64,
+    t_end: f64,
+    x: Vec<f64>,
+}
+
+impl whirl_core::solver::Stepper for UnannouncedStepper {
+    fn step(
+        &mut self,
+        _: &mut whirl_core::solver::Problem<'_>,
+    ) -> whirl_core::Result<whirl_core::solver::Step> {
+        self.t_prev = self.t;
+        self.t = (self.t + self.h).min(self.t_end);
+        Ok(whirl_core::solver::Step::Accepted {
+            last: self.t >= self.t_end,
+        })
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn state(&self) -> &[f64] {
+        &self.x
+    }
+    fn previous_time(&self) -> f64 {
+        self.t_prev
+    }
+    fn dense_output(&self, _: f64, out: &mut [f64]) {
+        out.copy_from_slice(&self.x);
+    }
+    fn add_stats(&self, _: &mut whirl_core::solver::SolverStats) {}
+}
+
+#[typetag::serde(name = "test_unannounced")]
+impl Solver for Unannounced {
+    fn name(&self) -> &'static str {
+        "test_unannounced"
+    }
+    fn validate(&self, _: &str) -> whirl_core::Result<()> {
+        Ok(())
+    }
+    fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
+    fn start(
+        &self,
+        _: &mut whirl_core::solver::Problem<'_>,
+        t0: f64,
+        x0: &[f64],
+        t_end: f64,
+    ) -> whirl_core::Result<Box<dyn whirl_core::solver::Stepper>> {
+        Ok(Box::new(UnannouncedStepper {
+            h: self.step,
+            t: t0,
+            t_prev: t0,
+            t_end,
+            x: x0.to_vec(),
+        }))
+    }
+    fn describe(&self) -> String {
+        "test".into()
+    }
+    fn clone_box(&self) -> Box<dyn Solver> {
+        Box::new(self.clone())
+    }
+}
+
+#[test]
+fn the_driver_stops_every_solver_at_max_steps() {
+    let m = oscillator();
+    // 1000 steps of 1e-3 s to t = 1 s; allowed 100: stopped at t = 0.1 s, the time named.
+    let s = Unannounced {
+        step: 1e-3,
+        max_steps: 100,
+    };
+    let (name, t, msg) = solver_err(integrate(&s, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err());
+    assert_eq!(name, "test_unannounced");
+    assert!((t - 0.1).abs() < 1e-12, "{t}");
+    assert!(msg.contains("reached max_steps = 100"), "{msg}");
+    // Enough steps: the run completes.
+    let s = Unannounced {
+        step: 1e-3,
+        max_steps: 1000,
+    };
+    assert!(integrate(&s, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).is_ok());
+}
+
+#[test]
+fn fixed_step_runs_beyond_max_steps_are_refused_before_they_start() {
+    let m = oscillator();
+    // rk4 and newmark at 1e-12 s over 3 s: 3e12 steps ran for hours; refused at once.
+    let cases: [(Box<dyn Solver>, &str); 2] = [
+        (Box::new(Rk4Params::new(1e-12)), "rk4"),
+        (Box::new(NewmarkParams::new(1e-12)), "newmark"),
+    ];
+    for (s, name) in cases {
+        let e = integrate(s.as_ref(), &m, 0.0, &[1.0, 0.0], 3.0, &mut []).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "solver.step: 3.0e12 steps over 3 s; the limit is solver.max_steps = 1.0e7",
+            "{name}"
+        );
+    }
+    // The limit is the config's: 1000 steps of 1e-3 s pass with max_steps = 1000, not 999.
+    let ok = Rk4Params {
+        max_steps: 1000,
+        ..Rk4Params::new(1e-3)
+    };
+    assert!(integrate(&ok, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).is_ok());
+    let tight = NewmarkParams {
+        max_steps: 999,
+        ..NewmarkParams::new(1e-3)
+    };
+    let e = integrate(&tight, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err();
+    assert!(e.to_string().contains("1.0e3 steps"), "{e}");
+    // max_steps = 0 is refused by validation.
+    let zero = Rk4Params {
+        max_steps: 0,
+        ..Rk4Params::new(1e-3)
+    };
+    let e = integrate(&zero, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).unwrap_err();
+    assert!(e.to_string().starts_with("solver.max_steps"), "{e}");
 }

@@ -134,8 +134,29 @@ impl super::Analysis for Campbell {
     }
 
     fn validate(&self, field: &str, _model: &dyn Model) -> Result<()> {
+        self.speeds_rpm.count(&format!("{field}.speeds_rpm"))?;
         self.speeds_rpm.values(&format!("{field}.speeds_rpm"))?;
         Ok(())
+    }
+
+    /// Per speed and mode (n modes of an n-DOF model): the mode (32 bytes), and its frequency,
+    /// whirl and damping ratio in the CSV and in `summary.json` (a JSON value and its text,
+    /// about 150 bytes each): 482 bytes, measured 2.2 kB per speed of the 5-DOF rotor.
+    fn check_budget(
+        &self,
+        field: &str,
+        model: &dyn Model,
+        budget: &whirl_core::Budget,
+    ) -> Result<()> {
+        let field = format!("{field}.speeds_rpm");
+        let speeds = self.speeds_rpm.count(&field)?;
+        let per_mode = 32 + 3 * (whirl_core::budget::CSV_BYTES_PER_NUMBER + 126);
+        budget.check(
+            &field,
+            "speeds",
+            speeds as f64,
+            model.ndof() as u64 * per_mode,
+        )
     }
 
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {

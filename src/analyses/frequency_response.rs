@@ -96,6 +96,26 @@ impl super::Analysis for FrequencyResponse {
         self.check(field, model).map(|_| ())
     }
 
+    /// Per (speed, frequency) cell with p orbit points: the amplitudes (`8 p` bytes) and the
+    /// CSV row (`2 + p` numbers); each axis is at most 1e7 points, their product is checked
+    /// here (as `frequency_hz`, the axis a sweep usually refines).
+    fn check_budget(
+        &self,
+        field: &str,
+        model: &dyn Model,
+        budget: &whirl_core::Budget,
+    ) -> Result<()> {
+        let nf = self.frequency_hz.count(&format!("{field}.frequency_hz"))?;
+        let ns = self.speeds_rpm.count(&format!("{field}.speeds_rpm"))?;
+        let p = model.orbit_points().len() as u64;
+        budget.check(
+            &format!("{field}.frequency_hz"),
+            "frequency-speed points",
+            nf as f64 * ns as f64,
+            8 * p + (2 + p) * whirl_core::budget::CSV_BYTES_PER_NUMBER,
+        )
+    }
+
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
         let (freqs_hz, speeds_rpm) = self.check(&self.name, model)?;
         let freqs: Vec<f64> = freqs_hz.iter().map(|&f| units::hz_to_rad_s(f)).collect();

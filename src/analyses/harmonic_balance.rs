@@ -80,6 +80,19 @@ impl super::Analysis for HarmonicBalance {
         Ok(())
     }
 
+    /// The AFT workspace and the solution points
+    /// ([`HarmonicBalanceParams::check_budget`](whirl_solvers::harmonic_balance::HarmonicBalanceParams::check_budget)).
+    fn check_budget(
+        &self,
+        field: &str,
+        model: &dyn Model,
+        budget: &whirl_core::Budget,
+    ) -> Result<()> {
+        self.params
+            .check_budget(model, budget)
+            .map_err(|e| in_table(field, e))
+    }
+
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
         self.run_with(model, None, ctx)
     }

@@ -206,6 +206,18 @@ impl super::Analysis for HarmonicResponse {
         Ok(())
     }
 
+    /// Bounded by construction: the orbit maxima are searched on at most `MAX_SAMPLES` (2e6)
+    /// samples of the window, one at a time, whatever `samples_per_period` and
+    /// `window_periods` say; the output is one row per DOF and orbit point.
+    fn check_budget(
+        &self,
+        _field: &str,
+        _model: &dyn Model,
+        _budget: &whirl_core::Budget,
+    ) -> Result<()> {
+        Ok(())
+    }
+
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
         let ss = steady_state(model)?;
         let points = model.orbit_points();

@@ -26,7 +26,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::{Map, Value};
 use std::fmt::Debug;
-use whirl_core::{Model, Result};
+use whirl_core::{Budget, Model, Result};
 
 /// Settings the runner passes to every analysis.
 #[derive(Clone, Debug, Default)]
@@ -35,6 +35,9 @@ pub struct Context {
     pub progress: bool,
     /// Render SVG and PNG plots.
     pub plots: bool,
+    /// The memory and output one analysis may use (`--max-output-mb`, default 2000 MB):
+    /// [`Analysis::check_budget`] refuses a config above it before anything runs.
+    pub budget: Budget,
 }
 
 /// One output file, in memory.
@@ -83,6 +86,12 @@ pub trait Analysis: Send + Sync + Debug {
     /// Checks the fields against the built model before anything runs; `field` is this
     /// table's config path (`analyses[1]`) and errors name `field.<field>`.
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()>;
+    /// Estimates, with checked arithmetic, the sizes the config derives (samples, points,
+    /// steps) and the memory and output they take, and refuses one above `budget` (or above a
+    /// count limit such as a solver's `max_steps`) before anything is allocated, with one line
+    /// naming the field, the number and the limit ([`whirl_core::budget`]). Called after
+    /// [`Analysis::validate`], by `whirl check` as by `whirl run`.
+    fn check_budget(&self, field: &str, model: &dyn Model, budget: &Budget) -> Result<()>;
     /// Runs the analysis on `model` (its speed and excitations as the config gives them).
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput>;
     /// [`Analysis::validate`] with the config the model was built from, for analyses that

@@ -155,6 +155,18 @@ impl super::Analysis for RapierCrosscheck {
         )
     }
 
+    /// The rapier runs and the reference's samples ([`CrosscheckParams::check_budget`]).
+    fn check_budget(
+        &self,
+        field: &str,
+        model: &dyn Model,
+        budget: &whirl_core::Budget,
+    ) -> Result<()> {
+        let bearings = model.orbit_points().len().saturating_sub(1);
+        self.params
+            .check_budget(field, model.speed(), bearings, budget)
+    }
+
     fn validate_in(&self, field: &str, config: &Config, model: &dyn Model) -> Result<()> {
         self.validate(field, model)?;
         let spec = RotorSpec::from_model_config(config.model.as_ref(), &config.excitations)?;

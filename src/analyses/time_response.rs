@@ -18,8 +18,8 @@ use super::{named_params_serde, AnalysisOutput, Context};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde_json::{json, Value};
 use whirl_core::signal::Table;
-use whirl_core::solver::time_response::{time_response, InitialState, TimeResponseParams};
-use whirl_core::{units, Error, Model, Result};
+use whirl_core::solver::time_response::{time_response_within, InitialState, TimeResponseParams};
+use whirl_core::{units, Budget, Error, Model, Result};
 
 /// The `[[analyses]]` table of `type = "time_response"`: `name` and the library's
 /// [`TimeResponseParams`] (`t_end`, `output_from`, `output_step`, `initial_state`, `solver`,
@@ -68,8 +68,15 @@ impl super::Analysis for TimeResponse {
         Ok(())
     }
 
+    /// The output grid and the Poincare section
+    /// ([`TimeResponseParams::check_budget`]); the fixed-step solvers' `max_steps` is checked
+    /// by [`TimeResponseParams::validate`].
+    fn check_budget(&self, field: &str, model: &dyn Model, budget: &Budget) -> Result<()> {
+        self.params.check_budget(field, model, budget)
+    }
+
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
-        let r = time_response(model, &self.params)?;
+        let r = time_response_within(model, &self.params, &ctx.budget)?;
         let mut out = AnalysisOutput {
             notes: r.notes.clone(),
             ..Default::default()

@@ -79,7 +79,7 @@ fn fig14_periodic_with_fs_and_3fs_and_solvers_agree() {
     let mut amps = Vec::new();
     let solvers: Vec<(Box<dyn Solver>, &str)> = vec![
         (dopri5(), "dopri5 rtol 1e-10"),
-        (Box::new(Rk4Params { step: 2e-5 }), "rk4 h = 2e-5 s"),
+        (Box::new(Rk4Params::new(2e-5)), "rk4 h = 2e-5 s"),
         (Box::new(NewmarkParams::new(1e-5)), "newmark h = 1e-5 s"),
     ];
     for (solver, label) in solvers {

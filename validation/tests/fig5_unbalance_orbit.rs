@@ -31,7 +31,7 @@ fn fig5_orbit_equals_analytical_steady_state() {
     let ss = steady_state(model.as_ref()).unwrap();
     let cases: Vec<(Box<dyn Solver>, &str)> = vec![
         (reference_dopri5(), "dopri5 rtol 1e-10 atol 1e-14"),
-        (Box::new(Rk4Params { step: 1e-4 }), "rk4 h = 1e-4 s"),
+        (Box::new(Rk4Params::new(1e-4)), "rk4 h = 1e-4 s"),
         (Box::new(NewmarkParams::new(1e-5)), "newmark h = 1e-5 s"),
     ];
     for (solver, label) in cases {

@@ -22,26 +22,67 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// The Poincare times `k 2 pi / speed` in `[from, to]` (none if `speed` is 0).
-pub fn poincare_times(speed: f64, from: f64, to: f64) -> Vec<f64> {
-    if speed == 0.0 || !speed.is_finite() {
-        return Vec::new();
+/// The Poincare times `k 2 pi / speed` in `[from, to]` (none if `speed` is 0), generated one
+/// at a time: a long span (`t_end = 1e12` s) costs nothing until sampled. Their number is
+/// [`PoincareTimes::count_estimate`], for a budget check before the run.
+pub fn poincare_times(speed: f64, from: f64, to: f64) -> PoincareTimes {
+    let period = if speed == 0.0 || !speed.is_finite() {
+        f64::INFINITY
+    } else {
+        2.0 * PI / speed.abs()
+    };
+    // k0 as f64 first: from / period may exceed u64 (it is then past any reachable k).
+    let k0 = (from / period - 1e-9).ceil().max(0.0);
+    PoincareTimes {
+        period,
+        k: if k0.is_finite() && k0 < u64::MAX as f64 {
+            k0 as u64
+        } else {
+            u64::MAX
+        },
+        from,
+        to,
     }
-    let period = 2.0 * PI / speed.abs();
-    let k0 = (from / period - 1e-9).ceil().max(0.0) as u64;
-    let mut out = Vec::new();
-    let mut k = k0;
-    loop {
-        let t = k as f64 * period;
-        if t > to * (1.0 + 1e-12) {
-            break;
+}
+
+/// The iterator of [`poincare_times`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoincareTimes {
+    period: f64,
+    k: u64,
+    from: f64,
+    to: f64,
+}
+
+impl PoincareTimes {
+    /// How many times the iterator yields (to within one; infinite when it does not fit a
+    /// float, 0 when the rotor does not spin).
+    pub fn count_estimate(&self) -> f64 {
+        if !self.period.is_finite() || self.to < self.from {
+            return 0.0;
         }
-        if t >= from {
-            out.push(t.min(to));
-        }
-        k += 1;
+        ((self.to - self.from) / self.period).floor() + 1.0
     }
-    out
+}
+
+impl Iterator for PoincareTimes {
+    type Item = f64;
+    fn next(&mut self) -> Option<f64> {
+        if !self.period.is_finite() {
+            return None;
+        }
+        while self.k < u64::MAX {
+            let t = self.k as f64 * self.period;
+            if t > self.to * (1.0 + 1e-12) {
+                return None;
+            }
+            self.k += 1;
+            if t >= self.from {
+                return Some(t.min(self.to));
+            }
+        }
+        None
+    }
 }
 
 /// How a Poincare section looks.
@@ -373,7 +414,22 @@ mod tests {
     #[test]
     fn revolution_times() {
         let t = poincare_times(2.0 * PI, 0.5, 3.0);
-        assert_eq!(t, vec![1.0, 2.0, 3.0]);
-        assert!(poincare_times(0.0, 0.0, 1.0).is_empty());
+        assert_eq!(t.count_estimate(), 3.0);
+        assert_eq!(t.collect::<Vec<_>>(), vec![1.0, 2.0, 3.0]);
+        assert_eq!(poincare_times(0.0, 0.0, 1.0).count(), 0);
+        assert_eq!(poincare_times(0.0, 0.0, 1.0).count_estimate(), 0.0);
+    }
+
+    #[test]
+    fn revolution_times_are_lazy() {
+        // 1.6e13 revolutions at 1000 rpm over 1e12 s: built up front they took 128 TB; the
+        // iterator holds four numbers and counts them without building them.
+        let speed = 1000.0 * PI / 30.0;
+        let mut t = poincare_times(speed, 0.0, 1e12);
+        assert!((t.count_estimate() - 1e12 / 0.06).abs() < 2.0);
+        assert_eq!(t.next(), Some(0.0));
+        assert!((t.next().unwrap() - 0.06).abs() < 1e-15);
+        // A start beyond any u64 revolution index yields nothing (and does not spin).
+        assert_eq!(poincare_times(speed, 1e300, 2e300).next(), None);
     }
 }

@@ -20,7 +20,9 @@ pub mod problem;
 pub mod time_response;
 
 pub use problem::Problem;
-pub use time_response::{time_response, InitialState, TimeResponse, TimeResponseParams};
+pub use time_response::{
+    time_response, time_response_within, InitialState, TimeResponse, TimeResponseParams,
+};
 
 use crate::{Error, Model, Result};
 use serde::{Deserialize, Serialize};
@@ -67,6 +69,16 @@ pub trait Solver: Send + Sync + Debug {
     fn name(&self) -> &'static str;
     /// Checks the parameters; errors name `field.<param>` (e.g. `solver.rtol`).
     fn validate(&self, field: &str) -> Result<()>;
+    /// The most steps (accepted and rejected) of one run: the config field `max_steps` every
+    /// solver has. [`integrate`] stops a run there with an error naming the time reached.
+    fn max_steps(&self) -> u64;
+    /// The steps a run over `span` seconds takes, when the solver knows it in advance (the
+    /// fixed-step solvers: `span / step`), so that [`check_steps`] refuses a run above
+    /// [`Solver::max_steps`] before it starts. `None` (the default) for adaptive solvers.
+    fn steps_for(&self, span: f64) -> Option<f64> {
+        let _ = span;
+        None
+    }
     /// Sets up a stepper for one run from `(t0, x0)` to `t_end`, sizing all its buffers.
     fn start(
         &self,
@@ -130,51 +142,133 @@ pub trait Observer {
     }
 }
 
+/// The times a [`Sampler`] asks for, generated one at a time (a grid of 1e12 times costs
+/// nothing until sampled; the sizes are checked by the analyses' budgets before a run).
+#[derive(Clone, Debug)]
+enum Times {
+    List(Vec<f64>),
+    Grid { from: f64, step: f64, count: u64 },
+    Poincare(crate::signal::poincare::PoincareTimes),
+}
+
 /// Records the state at a set of ascending times (a uniform output grid, Poincare times).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Sampler {
-    times: Vec<f64>,
-    next: usize,
-    /// The recorded states, one per sampled time (`times()[..states.len()]`).
+    source: Times,
+    /// Index of the next time to sample.
+    next: u64,
+    /// The next Poincare time (the iterator's head).
+    head: Option<f64>,
+    sampled: Vec<f64>,
+    /// The recorded states, one per sampled time ([`Sampler::times`]).
     pub states: Vec<Vec<f64>>,
 }
 
+impl Default for Sampler {
+    fn default() -> Self {
+        Sampler::new(Vec::new())
+    }
+}
+
+/// Storage reserved up front at most (samples); beyond it the vectors grow as they fill.
+const RESERVE: u64 = 1 << 16;
+
 impl Sampler {
+    fn with(source: Times, expected: u64) -> Self {
+        let cap = expected.min(RESERVE) as usize;
+        let mut s = Sampler {
+            source,
+            next: 0,
+            head: None,
+            sampled: Vec::with_capacity(cap),
+            states: Vec::with_capacity(cap),
+        };
+        if let Times::Poincare(it) = &mut s.source {
+            s.head = it.next();
+        }
+        s
+    }
     /// Samples at the given ascending times.
     pub fn new(times: Vec<f64>) -> Self {
-        let cap = times.len();
-        Sampler {
-            times,
-            next: 0,
-            states: Vec::with_capacity(cap),
-        }
+        let n = times.len() as u64;
+        Self::with(Times::List(times), n)
     }
     /// A uniform grid `from, from + step, ...` up to `to` inclusive (within 1e-9 of a step).
+    /// The times are generated as they are sampled; a count beyond 64 bits is cut at
+    /// `u64::MAX` (the analyses refuse such grids before they run).
     pub fn uniform(from: f64, to: f64, step: f64) -> Self {
-        let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-        Self::new((0..n).map(|k| from + k as f64 * step).collect())
+        let n = crate::budget::grid_points(to - from, step);
+        let count = if n >= 1.0 && n < u64::MAX as f64 {
+            n as u64
+        } else if n >= 1.0 {
+            u64::MAX
+        } else {
+            0
+        };
+        Self::with(Times::Grid { from, step, count }, count)
     }
-    /// The requested times.
+    /// The Poincare times `k 2 pi / |speed|` in `[from, to]`
+    /// ([`crate::signal::poincare_times`]); none when the rotor does not spin.
+    pub fn poincare(speed: f64, from: f64, to: f64) -> Self {
+        let it = crate::signal::poincare_times(speed, from, to);
+        let n = it.count_estimate();
+        Self::with(
+            Times::Poincare(it),
+            if n < 1e18 { n as u64 } else { u64::MAX },
+        )
+    }
+    /// The times sampled so far, one per entry of [`Sampler::states`].
     pub fn times(&self) -> &[f64] {
-        &self.times
+        &self.sampled
     }
 }
 
 impl Observer for Sampler {
     fn next_time(&self) -> Option<f64> {
-        self.times.get(self.next).copied()
+        match &self.source {
+            Times::List(v) => usize::try_from(self.next)
+                .ok()
+                .and_then(|i| v.get(i).copied()),
+            Times::Grid { from, step, count } => {
+                (self.next < *count).then(|| from + self.next as f64 * step)
+            }
+            Times::Poincare(_) => self.head,
+        }
     }
-    fn sample(&mut self, _t: f64, x: &[f64]) {
+    fn sample(&mut self, t: f64, x: &[f64]) {
+        self.sampled.push(t);
         self.states.push(x.to_vec());
         self.next += 1;
+        if let Times::Poincare(it) = &mut self.source {
+            self.head = it.next();
+        }
+    }
+}
+
+/// Refuses a run of `solver` over `span` seconds that needs more than its `max_steps`
+/// ([`Solver::steps_for`], fixed-step solvers), naming `field.step`:
+/// `analyses[0].solver.step: 3.0e12 steps of 1e-12 s over 3 s; the limit is
+/// analyses[0].solver.max_steps = 1.0e7`.
+pub fn check_steps(solver: &dyn Solver, field: &str, span: f64) -> Result<()> {
+    match solver.steps_for(span) {
+        Some(n) => crate::budget::check_count(
+            &format!("{field}.step"),
+            &format!("steps over {span} s"),
+            n,
+            solver.max_steps(),
+            &format!("{field}.max_steps"),
+        ),
+        None => Ok(()),
     }
 }
 
 /// Runs `solver` on `model` from `(t0, x0)` to `t_end`, feeding `observers`.
 ///
 /// Errors: [`Error::Invalid`] for a bad span or state length or bad solver parameters
-/// (`field` prefix `solver`), [`Error::Solver`] when the integration fails (the stepper's own
-/// errors, or a non-finite state), naming the solver and the time reached.
+/// (`field` prefix `solver`; a fixed-step run needing more than `max_steps`, [`check_steps`]),
+/// [`Error::Solver`] when the integration fails (the stepper's own errors, a non-finite state,
+/// or `max_steps` steps taken before `t_end`, counted here for every solver), naming the
+/// solver and the time reached.
 pub fn integrate(
     solver: &dyn Solver,
     model: &dyn Model,
@@ -198,6 +292,9 @@ pub fn integrate(
         ));
     }
     crate::error::require_finite("initial_state", x0)?;
+    check_steps(solver, "solver", t_end - t0)?;
+    let max_steps = solver.max_steps();
+    let mut steps: u64 = 0;
     let started = std::time::Instant::now();
     let mut problem = Problem::new(model)?;
     let mut stepper = solver.start(&mut problem, t0, x0, t_end)?;
@@ -217,6 +314,16 @@ pub fn integrate(
         }
     }
     loop {
+        if steps >= max_steps {
+            return Err(Error::Solver {
+                solver: solver.name().into(),
+                t: stepper.time(),
+                message: format!(
+                    "reached max_steps = {max_steps} steps (accepted and rejected) before t_end = {t_end} s; raise solver.max_steps or the step"
+                ),
+            });
+        }
+        steps += 1;
         match stepper.step(&mut problem)? {
             Step::Rejected => continue,
             Step::Accepted { last } => {

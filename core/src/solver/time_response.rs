@@ -20,8 +20,9 @@
 //! `x_dot, ..., theta_y_dot`), `spectrum` (`frequency_hz` and the same columns), `poincare`
 //! (the history columns at `t = k 2 pi / Omega >= output_from`).
 
-use super::{integrate, Observer, Sampler, Solver, SolverStats};
+use super::{check_steps, integrate, Observer, Sampler, Solver, SolverStats};
 use crate::analysis::harmonic::LinearMatrices;
+use crate::budget::{grid_points, Budget, CSV_BYTES_PER_NUMBER};
 use crate::error::{require_finite, require_non_negative, require_positive};
 use crate::signal::{
     amplitude_spectrum, classify, find_peaks, poincare_times, Peak, PeakParams, Table, Verdict,
@@ -94,7 +95,42 @@ impl TimeResponseParams {
             require_finite(&f("initial_state.q"), q)?;
             require_finite(&f("initial_state.qd"), qd)?;
         }
-        self.solver.validate(&f("solver"))
+        self.solver.validate(&f("solver"))?;
+        check_steps(self.solver.as_ref(), &f("solver"), self.t_end)
+    }
+
+    /// Refuses a run whose output grid or Poincare section does not fit in `budget`, before
+    /// anything is allocated (errors name `<prefix>.output_step` and `<prefix>.t_end`).
+    ///
+    /// Estimates, per output sample of a model with n DOFs and c history columns
+    /// ([`history_columns`]): the recorded state and time (`16 n + 32` bytes), the history
+    /// table and its CSV (`c (8 + 24)`), the spectrum (half as many rows) and its CSV
+    /// (`c (4 + 12)`); per Poincare point the same without the spectrum.
+    pub fn check_budget(&self, prefix: &str, model: &dyn Model, budget: &Budget) -> Result<()> {
+        let f = |name: &str| {
+            if prefix.is_empty() {
+                name.to_string()
+            } else {
+                format!("{prefix}.{name}")
+            }
+        };
+        let n = model.ndof() as u64;
+        let c = history_columns(model).len() as u64;
+        let state = 16 * n + 32;
+        let table = c * (8 + CSV_BYTES_PER_NUMBER);
+        let spectrum = c * (8 + CSV_BYTES_PER_NUMBER) / 2;
+        budget.check(
+            &f("output_step"),
+            "output samples",
+            grid_points(self.t_end - self.output_from, self.output_step),
+            state + table + spectrum,
+        )?;
+        budget.check(
+            &f("t_end"),
+            "Poincare points",
+            poincare_times(model.speed(), self.output_from, self.t_end).count_estimate(),
+            state + table,
+        )
     }
 }
 
@@ -218,13 +254,25 @@ pub fn linear_steady_state(model: &dyn Model, t: f64) -> Result<Vec<f64>> {
     Ok(x)
 }
 
-/// Runs the `time_response` analysis on `model` (see the module doc).
+/// Runs the `time_response` analysis on `model` (see the module doc) within the default
+/// [`Budget`] ([`time_response_within`]).
+pub fn time_response(model: &dyn Model, params: &TimeResponseParams) -> Result<TimeResponse> {
+    time_response_within(model, params, &Budget::default())
+}
+
+/// Runs the `time_response` analysis on `model` (see the module doc), refusing outputs above
+/// `budget` ([`TimeResponseParams::check_budget`]) before the run.
 ///
 /// Errors: [`Error::Invalid`] for bad parameters (naming the field), [`Error::Solver`] when
 /// the integration fails (naming the solver and the time reached). Nothing is returned
 /// partially.
-pub fn time_response(model: &dyn Model, params: &TimeResponseParams) -> Result<TimeResponse> {
+pub fn time_response_within(
+    model: &dyn Model,
+    params: &TimeResponseParams,
+    budget: &Budget,
+) -> Result<TimeResponse> {
     params.validate("")?;
+    params.check_budget("", model, budget)?;
     let n = model.ndof();
     let mut notes = Vec::new();
     let x0 = match &params.initial_state {
@@ -254,11 +302,7 @@ pub fn time_response(model: &dyn Model, params: &TimeResponseParams) -> Result<T
         }
     };
     let mut grid = Sampler::uniform(params.output_from, params.t_end, params.output_step);
-    let mut section = Sampler::new(poincare_times(
-        model.speed(),
-        params.output_from,
-        params.t_end,
-    ));
+    let mut section = Sampler::poincare(model.speed(), params.output_from, params.t_end);
     if model.speed() == 0.0 {
         notes.push("the rotor does not spin: no Poincare section".into());
     }
@@ -277,11 +321,7 @@ pub fn time_response(model: &dyn Model, params: &TimeResponseParams) -> Result<T
         notes.extend(stats.warnings.iter().cloned());
     }
     let history = history_table(model, grid.times(), &grid.states);
-    let poincare = history_table(
-        model,
-        &section.times()[..section.states.len()],
-        &section.states,
-    );
+    let poincare = history_table(model, section.times(), &section.states);
 
     // Spectra over [output_from, t_end): drop the end point of a whole window.
     let rows = history.rows();

@@ -58,6 +58,7 @@ use aft::{Basis, HbSystem};
 use continuation::{ExcitationFrequencyFamily, ParameterFamily, SpeedFamily, Tracker};
 use linsolve::LuKind;
 use serde::{Deserialize, Serialize};
+use whirl_core::budget::{Budget, CSV_BYTES_PER_NUMBER};
 use whirl_core::{units, Error, Excitation, Model, ModelConfig, OrbitPoint, Result};
 
 /// Newton settings.
@@ -331,6 +332,45 @@ impl HarmonicBalanceParams {
             }
         }
         Ok(())
+    }
+}
+
+impl HarmonicBalanceParams {
+    /// Refuses a run whose AFT workspace or solution does not fit in `budget`, before anything
+    /// is allocated (errors name `samples` or `continuation.max_points`). Estimates for a model
+    /// with n DOFs, p orbit points and H harmonics:
+    ///
+    /// - per AFT sample: the basis and its derivative at the sample (`2 (2H + 1)` numbers),
+    ///   q, q', f_nl (`3 n`) and the two Jacobians (`2 n^2`), 8 bytes each
+    ///   ([`aft`]'s buffers);
+    /// - per solution point (at most `max_points` per speed, 1 without a continuation): its
+    ///   coefficients, amplitudes and harmonic amplitudes (8 bytes each) and the two CSV tables'
+    ///   numbers (`n (H + 1) + p + 4` and `2 (2H + 1) + 2`), formatted in memory and written
+    ///   (72 bytes each).
+    pub fn check_budget(&self, model: &dyn Model, budget: &Budget) -> Result<()> {
+        let n = model.ndof() as u64;
+        let p = model.orbit_points().len() as u64;
+        let h = self.harmonics as u64;
+        if let Some(ns) = self.samples {
+            budget.check(
+                "samples",
+                "AFT samples",
+                ns as f64,
+                8 * (2 * (2 * h + 1) + 3 * n + 2 * n * n),
+            )?;
+        }
+        let per_point = 8 * (n * (2 * h + 1) + n + p + 2 * (h + 1))
+            + 3 * CSV_BYTES_PER_NUMBER * (n * (h + 1) + p + 4 + 2 * (2 * h + 1) + 2);
+        let speeds = self.speeds_rpm.as_ref().map_or(1, Vec::len) as f64;
+        match &self.continuation {
+            Some(c) => budget.check(
+                "continuation.max_points",
+                "solution points",
+                c.max_points as f64 * speeds,
+                per_point,
+            ),
+            None => budget.check("speeds_rpm", "solution points", speeds, per_point),
+        }
     }
 }
 
@@ -699,6 +739,14 @@ fn setup(
     params: &HarmonicBalanceParams,
 ) -> Result<(fundamental::Fundamental, Basis)> {
     params.validate()?;
+    // The library's own guard: what cannot be addressed at all (callers with a memory limit,
+    // the CLI's --max-output-mb, call check_budget with it first).
+    params.check_budget(
+        model,
+        &Budget {
+            max_bytes: isize::MAX as u64,
+        },
+    )?;
     let f = fundamental::fundamental(
         &fundamental::sources(model)?,
         params.fundamental_hz.map(units::hz_to_rad_s),

@@ -62,6 +62,51 @@ impl Default for CrosscheckParams {
     }
 }
 
+impl CrosscheckParams {
+    /// The window in seconds at rotor speed `speed` (rad/s; `None` for a window in
+    /// revolutions of a rotor that does not spin).
+    pub fn window_seconds(&self, speed: f64) -> Option<f64> {
+        match self.window {
+            Window::Seconds(s) => Some(s),
+            Window::Revolutions(r) => (speed != 0.0).then(|| r * 2.0 * PI / speed.abs()),
+        }
+    }
+
+    /// Refuses a cross-check whose rapier runs do not fit in `budget`, before any runs (errors
+    /// name `<field>.window` when the window is too long even at the default coarsest step
+    /// 5e-5 s, else the `dts[i]` at which the total passes the limit). Per step of `nb` bearings: rapier's history (time,
+    /// q, deflections: `48 + 24 nb` bytes), the ODE reference's samples and history
+    /// (`200 + 24 nb`) and the two compared signal sets kept for the extrapolation
+    /// (`32 (1 + nb)`).
+    pub fn check_budget(
+        &self,
+        field: &str,
+        speed: f64,
+        bearings: usize,
+        budget: &whirl_core::Budget,
+    ) -> Result<()> {
+        let Some(window) = self.window_seconds(speed) else {
+            return Ok(());
+        };
+        let nb = bearings as u64;
+        let per_step = 48 + 24 * nb + 200 + 24 * nb + 32 * (1 + nb);
+        let what = "rapier steps";
+        let coarse = CrosscheckParams::default().dts[0];
+        budget.check(
+            &format!("{field}.window"),
+            what,
+            (window / coarse).round() + 1.0,
+            per_step,
+        )?;
+        let mut total = 0.0;
+        for (i, dt) in self.dts.iter().enumerate() {
+            total += (window / dt).round() + 1.0;
+            budget.check(&format!("{field}.dts[{i}]"), what, total, per_step)?;
+        }
+        Ok(())
+    }
+}
+
 /// The kind of a compared quantity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -372,6 +417,16 @@ pub fn crosscheck(
         }
     }
     tones.sort_by(f64::total_cmp);
+    // The library's own guard: what cannot be addressed at all (the CLI checks its
+    // --max-output-mb budget before, with CrosscheckParams::check_budget).
+    params.check_budget(
+        "rapier_crosscheck",
+        spec.speed,
+        spec.bearings.len(),
+        &whirl_core::Budget {
+            max_bytes: isize::MAX as u64,
+        },
+    )?;
 
     let initial = reference.initial_state()?;
     let points = model.orbit_points();
