@@ -8,7 +8,7 @@
 
 use crate::analyses::Analysis;
 use serde::{Deserialize, Serialize};
-use whirl_core::{Error, Excitation, Model, ModelConfig, Result};
+use whirl_core::{Budget, Error, Excitation, Model, ModelConfig, Result};
 
 /// A whole config file.
 #[derive(Debug, Serialize, Deserialize)]
@@ -42,10 +42,15 @@ impl Config {
         Config::parse(&text, &shown)
     }
 
+    /// [`Config::build_within`] the default [`Budget`] (2000 MB per analysis).
+    pub fn build(&self) -> Result<Box<dyn Model>> {
+        self.build_within(&Budget::default())
+    }
+
     /// Builds the model with the excitations attached and validates every analysis against
     /// it (names unique and usable as file names, no two analyses writing the same file,
-    /// indices in range, ranges not empty).
-    pub fn build(&self) -> Result<Box<dyn Model>> {
+    /// indices in range, ranges not empty, sizes within `budget`: [`Analysis::check_budget`]).
+    pub fn build_within(&self, budget: &Budget) -> Result<Box<dyn Model>> {
         if self.analyses.is_empty() {
             return Err(Error::invalid(
                 "analyses",
@@ -66,6 +71,7 @@ impl Config {
                 ));
             }
             a.validate_in(&field, self, model.as_ref())?;
+            a.check_budget(&field, model.as_ref(), budget)?;
         }
         crate::analyses::check_collisions(&self.analyses)?;
         Ok(model)

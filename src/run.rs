@@ -99,7 +99,7 @@ fn in_analysis(i: usize, name: &str, e: Error) -> Error {
 
 /// Runs every analysis of `config` in memory; `source` names the config in `summary.json`.
 pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunReport> {
-    let model = config.build()?;
+    let model = config.build_within(&ctx.budget)?;
     let mut report = RunReport::default();
     let mut entries = Map::new();
     for (i, a) in config.analyses.iter().enumerate() {
@@ -195,10 +195,11 @@ pub fn run_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<RunReport>
 }
 
 /// Parses and validates the config at `path` (model, excitations, every analysis) without
-/// running anything; returns a one-line description of what it would run.
-pub fn check_file(path: &Path) -> Result<String> {
+/// running anything, the sizes against `budget`; returns a one-line description of what it
+/// would run.
+pub fn check_file(path: &Path, budget: &whirl_core::Budget) -> Result<String> {
     let config = Config::read(path)?;
-    config.build()?;
+    config.build_within(budget)?;
     Ok(format!(
         "{}: ok: {}; {} excitation(s); analyses: {}",
         path.display(),
@@ -267,10 +268,11 @@ mod tests {
         out
     }
 
-    const PLOTS: Context = Context {
+    static PLOTS: std::sync::LazyLock<Context> = std::sync::LazyLock::new(|| Context {
         progress: false,
         plots: true,
-    };
+        budget: whirl_core::Budget::default(),
+    });
 
     #[test]
     fn a_non_finite_csv_cell_is_refused_naming_file_column_and_row() {

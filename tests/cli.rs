@@ -632,6 +632,7 @@ fn every_example_writes_exactly_the_files_it_declares() {
     let ctx = whirl::analyses::Context {
         plots: true,
         progress: false,
+        ..Default::default()
     };
     let dir = tempfile::tempdir().expect("temp dir");
     let mut n = 0;
