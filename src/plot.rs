@@ -817,7 +817,10 @@ mod tests {
             (y0 - 5e-4).abs() < 1e-12 && (y1 - 2e2).abs() < 1e-9,
             "{y0} {y1}"
         );
-        assert!(render_png(&Figure::single(p, (300, 200))).is_ok());
+        // The log axis renders: a PNG of the requested size.
+        let png = render_png(&Figure::single(p, (300, 200))).unwrap();
+        let img = image::load_from_memory_with_format(&png, image::ImageFormat::Png).unwrap();
+        assert_eq!((img.width(), img.height()), (300, 200));
     }
 
     #[test]

@@ -183,7 +183,17 @@ fn paper_fig7_runs_and_writes_the_contract() {
     assert_eq!(crit.len(), 1);
     assert_eq!(crit[0]["whirl"], "backward");
     let rpm = crit[0]["speed_rpm"].as_f64().expect("rpm");
-    assert!((rpm - 648.6).abs() < 0.5, "{rpm}");
+    // Closed form: synchronous backward whirl (whirl frequency = speed) sees the tilt inertia
+    // Idd + Ipd, so Omega^2 is an eigenvalue of K w = Omega^2 diag(m, Idd + Ipd) w on the
+    // (x, theta_y) block, K = [[2K, (Lr - Ll) K], [(Lr - Ll) K, (Lr^2 + Ll^2) K]] (spec 2):
+    // 648.59 rpm. The forward one (Idd - Ipd < 0) has no root below 1300 rpm.
+    let (k11, k12, k22) = (2e8, 0.34e8, (0.67f64.powi(2) + 0.33f64.powi(2)) * 1e8);
+    let (m1, m2) = (5670.0, 3550.0 + 7100.0);
+    let (a, b, c) = (m1 * m2, k11 * m2 + k22 * m1, k11 * k22 - k12 * k12);
+    let lambda = (b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
+    let closed_form = lambda.sqrt() * 60.0 / (2.0 * std::f64::consts::PI);
+    // The Campbell diagram interpolates between its 100 rpm grid points.
+    assert!((rpm - closed_form).abs() < 0.5, "{rpm} vs {closed_form}");
     let sw = &s["analyses"]["sweep"];
     assert_eq!(sw["type"], "frequency_response");
     let peaks = sw["peaks"].as_array().expect("peaks");

@@ -1,6 +1,11 @@
 //! Every `examples/paper_fig*.toml` of the time-domain figures runs as it is through the
 //! library API the CLI calls (`ModelFile` here stands in for the CLI's parsing), and gives
-//! the verdict its figure test asserts.
+//! the verdict its figure test asserts. Where no verdict is asserted for a reason of its own:
+//! Fig. 5 is linear and forced at the spin frequency only, so its steady state (the start) has
+//! one Poincare point per revolution; Fig. 6 adds a base tone at Omega/2, so the response
+//! repeats every two revolutions: two points. Fig. 13 (K3 = 1e17) does not settle at
+//! zeta = 0.005 (fig13_cubic_harmonics.rs), so no verdict: its x-velocity spectrum must carry
+//! the unbalance tone fs and the cubic's odd harmonic 3 fs (paper Fig. 13).
 
 use whirl_core::signal::Verdict;
 use whirl_core::solver::time_response;
@@ -9,8 +14,16 @@ use whirl_validation::time_domain::ModelFile;
 #[test]
 fn examples_run_with_their_verdicts() {
     let cases: [(&str, &str, Option<Verdict>); 6] = [
-        ("fig5", include_str!("../../examples/paper_fig5.toml"), None),
-        ("fig6", include_str!("../../examples/paper_fig6.toml"), None),
+        (
+            "fig5",
+            include_str!("../../examples/paper_fig5.toml"),
+            Some(Verdict::Periodic { points: 1 }),
+        ),
+        (
+            "fig6",
+            include_str!("../../examples/paper_fig6.toml"),
+            Some(Verdict::Periodic { points: 2 }),
+        ),
         (
             "fig13",
             include_str!("../../examples/paper_fig13.toml"),
@@ -54,6 +67,15 @@ fn examples_run_with_their_verdicts() {
             );
             if let Some(v) = &expect {
                 assert_eq!(&r.verdict, v, "{name}");
+            } else {
+                let fs = 1000.0 / 60.0;
+                let peaks = r.peaks_of("x_dot");
+                for k in [1.0, 3.0] {
+                    assert!(
+                        peaks.iter().any(|p| (p.frequency_hz - k * fs).abs() < 0.02),
+                        "{name}: no x_dot peak at {k} fs: {peaks:?}"
+                    );
+                }
             }
         }
     }

@@ -41,5 +41,8 @@ fn peaks_sit_on_the_table3_frequencies() {
     }
     // The amplitudes are normalised by X0 and grid-independent of it.
     assert_eq!(fr.amplitude, 2e-4);
-    assert!(units::rad_s_to_hz(fr.frequencies[5900]) - 60.0 < 1e-9);
+    // The grid is 1, 1.01, ..., 60 Hz: 5901 points, the last at 60 Hz.
+    assert_eq!(fr.frequencies.len(), 5901);
+    let last = units::rad_s_to_hz(fr.frequencies[5900]);
+    assert!((last - 60.0).abs() < 1e-9, "{last}");
 }
