@@ -303,8 +303,14 @@ fn rigid_body_history(th0: f64) -> Vec<[f64; 3]> {
     out
 }
 
-/// max |a - b| / max |b| over the grid, for component `c`.
+/// max |a - b| / max |b| over the grid, for component `c` (every value finite: `f64::max`
+/// would skip a NaN).
 fn relative_error(a: &[[f64; 5]], b: &[[f64; 3]], c: usize) -> f64 {
+    assert!(a
+        .iter()
+        .flatten()
+        .chain(b.iter().flatten())
+        .all(|v| v.is_finite()));
     let diff = a
         .iter()
         .zip(b)
