@@ -25,8 +25,8 @@
 //! test, so it is removed once its fix is merged), and a failure matching no entry fails the test.
 //!
 //! Cost: about 30 s with a release build on 2 cores (two cases at a time, each child on one
-//! rayon thread), plus up to 10 s of CPU for each case that runs until killed (the five listed
-//! in [`EXPECTED_TO_BE_FIXED`] today).
+//! rayon thread), plus up to 10 s of CPU for each case that runs until killed (two of the
+//! four listed in [`EXPECTED_TO_BE_FIXED`] today; the other two abort at once).
 
 use std::fmt::Write as _;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -61,12 +61,6 @@ const EXPECTED_TO_BE_FIXED: &[(&str, &str, &str, &str)] = &[
          rapier steps; runs until killed",
     ),
     (
-        "crosscheck_fig14_cubic.toml",
-        "model.speed_rpm",
-        "1e-308",
-        "section 2, resource bounds: as for crosscheck_fig6_base_x.toml",
-    ),
-    (
         "crosscheck_fig11_base_rotation_y.toml",
         "analyses[0].window.revolutions",
         "1e308",
@@ -89,10 +83,11 @@ const EXPECTED_TO_BE_FIXED: &[(&str, &str, &str, &str)] = &[
 
 /// Mutants found failing by longer runs of this test (`WHIRL_MUTANTS=40` with the seed 12,
 /// `WHIRL_MUTANTS=100 WHIRL_MUTATION_SEED=7`: 920 and 2300 mutants), run every time in
-/// addition to the seeded ones, as `(example, field path, number mutation)`.
+/// addition to the seeded ones, as `(example, field path, number mutation)`; one per example
+/// and class (`crosscheck_fig14_cubic.toml` with `model.speed_rpm = 1e-308` failed as
+/// `crosscheck_fig6_base_x.toml` does).
 const FOUND_BY_LONGER_RUNS: &[(&str, &str, &str)] = &[
     ("crosscheck_fig6_base_x.toml", "model.speed_rpm", "1e-308"),
-    ("crosscheck_fig14_cubic.toml", "model.speed_rpm", "1e-308"),
     (
         "crosscheck_fig11_base_rotation_y.toml",
         "analyses[0].window.revolutions",
