@@ -15,7 +15,8 @@
 //! If a write fails before the renames, the temporary directory is removed and the directory
 //! is as it was. On SIGINT or SIGTERM (with [`remove_uncommitted_on_signal`] installed, as the
 //! `whirl` command does) the handler waits for the file being written or, once the renames
-//! have begun, for all of them, then removes the temporary directory and exits: a reader sees
+//! have begun, for all of them and the removal of stale files, then removes the temporary
+//! directory and exits: a reader sees
 //! the previous `summary.json` with its files or the new one with its files. Only a kill that
 //! cannot be caught (SIGKILL, a crash) or a failing rename leaves the directory without a
 //! `summary.json` (the old one is removed before the first rename), which then says that it
@@ -36,8 +37,25 @@ pub const SUMMARY: &str = "summary.json";
 /// listed, and exits.
 static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+/// Set by the signal handler before it takes [`PENDING`]'s lock.
+static CANCELLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// [`pending`] for a writer's next step: once a signal has come, the writer lets the handler
+/// have the lock and waits for the process to end (the handler exits), so a signal stops the
+/// write at the next file instead of waiting for a lock the writer keeps taking again.
+fn next_step() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    let guard = pending();
+    if CANCELLED.load(std::sync::atomic::Ordering::SeqCst) {
+        drop(guard);
+        loop {
+            std::thread::park();
+        }
+    }
+    guard
 }
 
 /// Installs the SIGINT/SIGTERM handler of the `whirl` command (`signal-hook`): on a signal it
@@ -50,6 +68,7 @@ pub fn remove_uncommitted_on_signal() -> std::io::Result<()> {
         .name("whirl-signals".into())
         .spawn(move || {
             if let Some(sig) = signals.forever().next() {
+                CANCELLED.store(true, std::sync::atomic::Ordering::SeqCst);
                 let dirs = pending();
                 for d in dirs.iter() {
                     let _ = std::fs::remove_dir_all(d);
@@ -335,7 +354,7 @@ fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
         Pending::new(dir).map_err(|e| io_error(dir, "cannot create a temporary directory", &e))?;
     let tdir = temp.0.path();
     for f in files {
-        let _lock = pending();
+        let _lock = next_step();
         let path = tdir.join(&f.name);
         let write = || -> std::io::Result<()> {
             let mut file = std::fs::OpenOptions::new()
@@ -363,7 +382,8 @@ fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
     let summary = dir.join(SUMMARY);
     let old = previous_summary(&summary);
     let commit = files.iter().position(|f| f.name == SUMMARY);
-    let lock = pending();
+    // The renames, the commit and the removal of stale files run to the end once begun.
+    let lock = next_step();
     if commit.is_some() {
         match std::fs::remove_file(&summary) {
             Ok(()) => {}
@@ -394,12 +414,7 @@ fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
         })?;
     }
     let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
-    // Committed: the (now empty) temporary directory is no longer the handler's business.
-    let mut lock = lock;
-    lock.retain(|p| p != tdir);
-    drop(lock);
-    drop(temp);
-    // The files of the previous run that this one does not write.
+    // Committed. The files of the previous run that this one does not write go.
     if let (Some(old), Some(_)) = (old, commit) {
         for name in summary_files(&old) {
             if plain_name(&name) && !files.iter().any(|f| f.name == name) {
@@ -410,6 +425,11 @@ fn write_committed(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>> {
             }
         }
     }
+    // The (now empty) temporary directory is no longer the handler's business.
+    let mut lock = lock;
+    lock.retain(|p| p != tdir);
+    drop(lock);
+    drop(temp);
     Ok(files.iter().map(|f| dir.join(&f.name)).collect())
 }
 
