@@ -894,8 +894,7 @@ fn sigterm_during_the_run_leaves_the_previous_output() {
 }
 
 /// SIGTERM while the files are being written: the private temporary directory is removed and
-/// the directory holds one committed run, the previous or the new one, with exactly the files
-/// its summary.json lists.
+/// the directory holds the previous run, with exactly the files its summary.json lists.
 #[cfg(target_os = "linux")]
 #[test]
 fn sigterm_during_the_write_removes_the_uncommitted_files() {
@@ -956,16 +955,20 @@ fn sigterm_during_the_write_removes_the_uncommitted_files() {
         "no temporary entry: {left:?}"
     );
     let summary = std::fs::read(out_dir.join("summary.json")).expect("a committed summary");
-    // Whichever run is committed, the directory holds exactly the files its summary lists
-    // (the new run removes the old plots, which its predecessor's summary listed).
+    // The signal came while the first, 86 MB file was being written: the write stops at the
+    // next file, the private directory is removed, and the previous run is what is committed,
+    // with exactly the files its summary lists.
+    assert_eq!(summary, old_summary, "the previous summary.json");
     let v: serde_json::Value = serde_json::from_slice(&summary).expect("json");
     let mut expected: Vec<String> = serde_json::from_value(v["files"].clone()).expect("files");
     expected.push("summary.json".into());
+    assert_eq!(left, sorted(expected));
     assert_eq!(
-        left,
-        sorted(expected),
-        "committed: {}",
-        summary == old_summary
+        stderr.trim_end(),
+        format!(
+            "error: interrupted by SIGTERM: removed the uncommitted output {}",
+            out_dir.join(&temp).display()
+        )
     );
 }
 
