@@ -689,14 +689,14 @@ fn planted_links_are_replaced_not_followed_and_nothing_outside_out_is_written() 
     let out_dir = dir.path().join("out");
     std::fs::create_dir(&out_dir).expect("mkdir");
     let names = ["c.csv", "c.svg", "c.png", "summary.json"];
-    // The old predictable temporary names for the next few hundred process ids, and the
+    // The old predictable temporary names for the next 2000 process ids, and the
     // output names themselves, all pointing at the victim.
     let last_pid: u32 = std::fs::read_to_string("/proc/sys/kernel/ns_last_pid")
         .ok()
         .and_then(|s| s.trim().parse().ok())
         .unwrap_or(std::process::id());
     let mut planted = Vec::new();
-    for pid in last_pid..last_pid + 300 {
+    for pid in last_pid..last_pid + 2000 {
         for n in names {
             planted.push(format!(".{n}.{pid}.tmp"));
         }
