@@ -700,14 +700,14 @@ fn planted_links_are_replaced_not_followed_and_nothing_outside_out_is_written() 
     let out_dir = dir.path().join("out");
     std::fs::create_dir(&out_dir).expect("mkdir");
     let names = ["c.csv", "c.svg", "c.png", "summary.json"];
-    // The old predictable temporary names for the next few hundred process ids, and the
+    // The old predictable temporary names for the next 2000 process ids, and the
     // output names themselves, all pointing at the victim.
     let last_pid: u32 = std::fs::read_to_string("/proc/sys/kernel/ns_last_pid")
         .ok()
         .and_then(|s| s.trim().parse().ok())
         .unwrap_or(std::process::id());
     let mut planted = Vec::new();
-    for pid in last_pid..last_pid + 300 {
+    for pid in last_pid..last_pid + 2000 {
         for n in names {
             planted.push(format!(".{n}.{pid}.tmp"));
         }
@@ -905,8 +905,7 @@ fn sigterm_during_the_run_leaves_the_previous_output() {
 }
 
 /// SIGTERM while the files are being written: the private temporary directory is removed and
-/// the directory holds one committed run, the previous or the new one, with exactly the files
-/// its summary.json lists.
+/// the directory holds the previous run, with exactly the files its summary.json lists.
 #[cfg(target_os = "linux")]
 #[test]
 fn sigterm_during_the_write_removes_the_uncommitted_files() {
@@ -967,16 +966,20 @@ fn sigterm_during_the_write_removes_the_uncommitted_files() {
         "no temporary entry: {left:?}"
     );
     let summary = std::fs::read(out_dir.join("summary.json")).expect("a committed summary");
-    // Whichever run is committed, the directory holds exactly the files its summary lists
-    // (the new run removes the old plots, which its predecessor's summary listed).
+    // The signal came while the first, 86 MB file was being written: the write stops at the
+    // next file, the private directory is removed, and the previous run is what is committed,
+    // with exactly the files its summary lists.
+    assert_eq!(summary, old_summary, "the previous summary.json");
     let v: serde_json::Value = serde_json::from_slice(&summary).expect("json");
     let mut expected: Vec<String> = serde_json::from_value(v["files"].clone()).expect("files");
     expected.push("summary.json".into());
+    assert_eq!(left, sorted(expected));
     assert_eq!(
-        left,
-        sorted(expected),
-        "committed: {}",
-        summary == old_summary
+        stderr.trim_end(),
+        format!(
+            "error: interrupted by SIGTERM: removed the uncommitted output {}",
+            out_dir.join(&temp).display()
+        )
     );
 }
 
