@@ -124,7 +124,7 @@ fn model(th0: f64) -> RigidRotor {
 fn model_history(model: &dyn Model) -> Vec<[f64; 5]> {
     let mut sampler = Sampler::uniform(0.0, T_END, SAMPLE);
     integrate(
-        &Rk4Params { step: 1e-4 },
+        &Rk4Params::new(1e-4),
         model,
         0.0,
         &[0.0; 10],
