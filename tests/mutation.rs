@@ -10,23 +10,23 @@
 //! `setrlimit(RLIMIT_CPU)`, and a wall-time backstop) and an address-space limit
 //! (`MEMORY_LIMIT`, `setrlimit(RLIMIT_AS)`), both set in the child before exec.
 //!
-//! Every case must end in one of two ways (the guide's rule for user input):
+//! Every case must end in one of three ways (the guide's rule for user input):
 //! - exit code 1 and exactly one `error: ` line on stderr (other lines only `warning: `);
-//! - exit code 0, and every number in every output CSV finite.
+//! - exit code 0, and every number in every output CSV finite;
+//! - exit code 3 (an analysis incomplete, its files written): `error:` lines that say
+//!   `incomplete`, and every CSV number finite.
 //!
 //! Never a panic (`panicked` on stderr), a signal (an abort on a failed allocation, a kill by
 //! the time limit) or another exit code. A mutant that `check` refuses must be refused by `run`
 //! too (check validates what run would run).
 //!
 //! The failing mutants that longer runs found (more mutants, other seeds) are run every time
-//! as well ([`FOUND_BY_LONGER_RUNS`]). Cases that fail today in areas other engineers are
-//! fixing are listed in
-//! [`EXPECTED_TO_BE_FIXED`]: each entry must still match a failing case (a stale entry fails the
-//! test, so it is removed once its fix is merged), and a failure matching no entry fails the test.
+//! as well ([`FOUND_BY_LONGER_RUNS`]: rapier windows of 1e308 revolutions or at 1e-308 rpm,
+//! `t_end = 1e308`, which ran until killed or aborted before the size budget). Every case is
+//! asserted: there is no list of tolerated failures.
 //!
-//! Cost: about 30 s with a release build on 2 cores (two cases at a time, each child on one
-//! rayon thread), plus up to 10 s of CPU for each case that runs until killed (two of the
-//! four listed in [`EXPECTED_TO_BE_FIXED`] today; the other two abort at once).
+//! Cost: about 12 s with a release build on 2 cores (two cases at a time, each child on one
+//! rayon thread).
 
 use std::fmt::Write as _;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -47,39 +47,6 @@ const CPU_LIMIT_S: u64 = 10;
 const WALL_LIMIT: Duration = Duration::from_secs(60);
 const MEMORY_LIMIT: u64 = 2 << 30;
 const WORKERS: usize = 2;
-
-/// Failing cases in areas being fixed on other branches of issue 12, as
-/// `(example, field path, mutation, why)`: a case matches when its example and field path are
-/// equal and its mutation label is equal. Remove an entry when its fix is merged: the test
-/// fails on an entry that matches no failing case.
-const EXPECTED_TO_BE_FIXED: &[(&str, &str, &str, &str)] = &[
-    (
-        "crosscheck_fig6_base_x.toml",
-        "model.speed_rpm",
-        "1e-308",
-        "section 2, resource bounds: window = { revolutions = 8 } at 1e-308 rpm is 5e309 s of \
-         rapier steps; runs until killed",
-    ),
-    (
-        "crosscheck_fig11_base_rotation_y.toml",
-        "analyses[0].window.revolutions",
-        "1e308",
-        "section 2, resource bounds: a rapier window of 6e306 s; runs until killed",
-    ),
-    (
-        "paper_fig13.toml",
-        "analyses[0].t_end",
-        "1e308",
-        "section 2, resource bounds: t_end = 1e308 grows a buffer in time_response until the \
-         allocation fails (abort, SIGABRT)",
-    ),
-    (
-        "paper_fig14_dop853.toml",
-        "analyses[0].t_end",
-        "1e308",
-        "section 2, resource bounds: as for paper_fig13.toml",
-    ),
-];
 
 /// Mutants found failing by longer runs of this test (`WHIRL_MUTANTS=40` with the seed 12,
 /// `WHIRL_MUTANTS=100 WHIRL_MUTATION_SEED=7`: 920 and 2300 mutants), run every time in
@@ -503,6 +470,25 @@ fn violation(o: &Outcome, out_dir: Option<&Path>) -> Option<String> {
                 )
             })
         }
+        Some(3) => {
+            // An incomplete analysis (a continuation stopped by `max_points`): the files are
+            // written, one `error:` line per incomplete analysis says so.
+            let bad = out_dir.map(non_finite_in_csvs).unwrap_or_default();
+            let errors: Vec<&str> = o
+                .stderr
+                .lines()
+                .filter(|l| l.starts_with("error: "))
+                .collect();
+            if errors.is_empty() || errors.iter().any(|l| !l.contains("incomplete")) {
+                Some(format!(
+                    "exit 3 without an incomplete line: {}",
+                    o.stderr.trim()
+                ))
+            } else {
+                (!bad.is_empty())
+                    .then(|| format!("exit 3 with non-finite output: {}", bad.join("; ")))
+            }
+        }
         c => Some(format!("exit code {c:?}: {}", o.stderr.trim())),
     }
 }
@@ -587,46 +573,17 @@ fn mutated_examples_fail_cleanly_or_give_finite_results() {
     });
     let mut failures = failures.into_inner().unwrap();
     failures.sort_by_key(|f| f.0);
-    let mut unexpected = Vec::new();
-    let mut used = vec![false; EXPECTED_TO_BE_FIXED.len()];
-    for (i, v) in &failures {
-        let m = &cases[*i];
-        let line = format!("{} {} -> {}: {v}", m.example, m.path, m.label);
-        match EXPECTED_TO_BE_FIXED
-            .iter()
-            .position(|(ex, path, label, _)| {
-                *ex == m.example && *path == m.path && *label == m.label
-            }) {
-            Some(k) => {
-                used[k] = true;
-                println!(
-                    "expected to be fixed ({}): {line}",
-                    EXPECTED_TO_BE_FIXED[k].3
-                );
-            }
-            None => unexpected.push(line),
-        }
-    }
-    println!(
-        "{} mutants, {} failing, {} unexpected",
-        cases.len(),
-        failures.len(),
-        unexpected.len()
-    );
-    let stale: Vec<String> = EXPECTED_TO_BE_FIXED
+    let broken: Vec<String> = failures
         .iter()
-        .zip(&used)
-        .filter(|(_, u)| !**u)
-        .map(|(e, _)| format!("{} {} -> {} ({})", e.0, e.1, e.2, e.3))
+        .map(|(i, v)| {
+            let m = &cases[*i];
+            format!("{} {} -> {}: {v}", m.example, m.path, m.label)
+        })
         .collect();
+    println!("{} mutants, {} broke the rule", cases.len(), broken.len());
     assert!(
-        unexpected.is_empty(),
+        broken.is_empty(),
         "mutants that broke the rule:\n{}",
-        unexpected.join("\n")
-    );
-    assert!(
-        stale.is_empty(),
-        "EXPECTED_TO_BE_FIXED entries that no longer fail (remove them):\n{}",
-        stale.join("\n")
+        broken.join("\n")
     );
 }
