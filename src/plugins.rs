@@ -387,7 +387,7 @@ pub const PLUGINS: &[PluginDoc] = &[
         summary: "Periodic steady state by harmonic balance (AFT, Newton with exact Jacobians), at the model's own \
                   parameters or continued (pseudo-arc-length) in the rotor speed or an excitation frequency, with \
                   Hill stability. Writes <name>.csv (parameter, amp_<dof>, amax_<point>, harmonic amplitudes of x and \
-                  y, stable, leading_multiplier), <name>_harmonics.csv (raw coefficients) and the response curve \
+                  y, stable, leading_multiplier, leading_exponent_1_s), <name>_harmonics.csv (raw coefficients) and the response curve \
                   (unstable parts dashed, turning points marked) or, for a single point, the orbits.",
         fields: &[
             req("name", "-", "names the output files and the summary entry"),

@@ -5,8 +5,9 @@
 //! M q'' + C q' + K q + k3 .* q.^3 = f0 cos(omega t)
 //! ```
 //!
-//! with dense `M`, `C`, `K` (row-major), a diagonal cubic stiffness `k3` and a harmonic load.
-//! [`Oscillator::damped`] is the free damped oscillator with its exact solution
+//! with dense `M`, `C`, `K` (row-major), a diagonal cubic stiffness `k3` and a harmonic load;
+//! optionally a parametric stiffness `K + Kp cos(omega_p t)` (a Mathieu equation,
+//! [`Oscillator::mathieu`]). [`Oscillator::damped`] is the free damped oscillator with its exact solution
 //! ([`Oscillator::exact_damped`]); [`Oscillator::two_dof_undamped`] a coupled conservative
 //! system with its energy ([`Oscillator::energy`]).
 
@@ -23,6 +24,10 @@ pub struct Oscillator {
     pub k3: Vec<f64>,
     pub f0: Vec<f64>,
     pub omega: f64,
+    /// The amplitude of the parametric stiffness `Kp` (row-major; zero: time-invariant).
+    pub kp: Vec<f64>,
+    /// Its frequency (rad/s).
+    pub omega_p: f64,
     names: Vec<String>,
 }
 
@@ -37,12 +42,24 @@ impl Oscillator {
             k3: vec![0.0; n],
             f0: vec![0.0; n],
             omega: 0.0,
+            kp: vec![0.0; n * n],
+            omega_p: 0.0,
             names: (0..n).map(|i| format!("q{i}")).collect(),
         }
     }
     /// `m q'' + c q' + k q = 0`, one DOF.
     pub fn damped(m: f64, c: f64, k: f64) -> Self {
         Self::new(1, vec![m], vec![c], vec![k])
+    }
+    /// The damped Mathieu equation `m q'' + c q' + k0 (1 + eps cos(omega_p t)) q = 0`: no
+    /// forcing, `q = 0` is the periodic solution (period `2 pi / omega_p`), unstable in the
+    /// tongues near `omega_p = 2 sqrt(k0 / m) / j` (principal parametric resonance j = 1:
+    /// Floquet multipliers real and negative, a period doubling).
+    pub fn mathieu(m: f64, c: f64, k0: f64, eps: f64, omega_p: f64) -> Self {
+        let mut o = Self::damped(m, c, k0);
+        o.kp = vec![eps * k0];
+        o.omega_p = omega_p;
+        o
     }
     /// `q(t)`, `q'(t)` of [`Oscillator::damped`] from `q(0) = q0`, `q'(0) = v0` (underdamped).
     pub fn exact_damped(&self, q0: f64, v0: f64, t: f64) -> (f64, f64) {
@@ -106,8 +123,16 @@ impl Model for Oscillator {
     fn gyroscopic(&self, _t: f64, mut out: MatMut<'_, f64>) {
         out.fill(0.0)
     }
-    fn stiffness(&self, _t: f64, out: MatMut<'_, f64>) {
-        self.write(&self.k, out)
+    fn stiffness(&self, t: f64, mut out: MatMut<'_, f64>) {
+        self.write(&self.k, out.as_mut());
+        if !self.is_time_invariant() {
+            let c = (self.omega_p * t).cos();
+            for i in 0..self.n {
+                for j in 0..self.n {
+                    out[(i, j)] += self.kp[i * self.n + j] * c;
+                }
+            }
+        }
     }
     fn forcing(&self, t: f64, out: &mut [f64]) {
         let c = (self.omega * t).cos();
@@ -116,10 +141,12 @@ impl Model for Oscillator {
         }
     }
     fn is_time_invariant(&self) -> bool {
-        true
+        self.kp.iter().all(|v| *v == 0.0)
     }
     fn time_invariant_part(&self) -> Box<dyn Model> {
-        Box::new(self.clone())
+        let mut o = self.clone();
+        o.kp.fill(0.0);
+        Box::new(o)
     }
     fn is_linear(&self) -> bool {
         self.k3.iter().all(|v| *v == 0.0)

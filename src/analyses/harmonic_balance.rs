@@ -6,10 +6,10 @@
 //! [`HarmonicBalanceParams`] plus `name`.
 //!
 //! Outputs: `<name>.csv` (one row per point: the parameter, `amp_<dof>`, `amax_<point>`, the
-//! harmonic amplitudes of x and y, `stable`, `leading_multiplier`), `<name>_harmonics.csv` (the
-//! raw Fourier coefficients), and the plot `<name>`: for a continuation the response curve
-//! (A_max of the disk and each bearing against the parameter, unstable parts dashed, turning
-//! points marked), for a single point the orbits over one period.
+//! harmonic amplitudes of x and y, `stable`, `leading_multiplier`, `leading_exponent_1_s`),
+//! `<name>_harmonics.csv` (the raw Fourier coefficients), and the plot `<name>`: for a
+//! continuation the response curve (A_max of the disk and each bearing against the parameter,
+//! unstable parts dashed, turning points marked), for a single point the orbits over one period.
 //!
 //! With `speeds_rpm`, [`whirl_solvers::harmonic_balance::run_speeds`] repeats the analysis at
 //! each speed in parallel (a progress bar counts the speeds): points become one curve over the
@@ -154,6 +154,7 @@ impl HarmonicBalance {
         let mut per_speed = Vec::new();
         for (sol, rpm) in sols.iter().zip(speeds) {
             let turning = turning_values(sol);
+            let turning_entries = turning_summary(sol);
             let unstable = sol
                 .points
                 .iter()
@@ -163,7 +164,7 @@ impl HarmonicBalance {
                 "speed_rpm": rpm,
                 "points": sol.points.len(),
                 "unstable_points": unstable,
-                "turning_points": turning,
+                "turning_points": turning_entries,
                 "complete": sol.complete,
             }));
             out.report.push(format!(
@@ -238,7 +239,7 @@ impl HarmonicBalance {
         s.insert("points".into(), json!(sol.points.len()));
         s.insert("stable_points".into(), json!(stable));
         s.insert("unstable_points".into(), json!(unstable));
-        s.insert("turning_points".into(), json!(turning));
+        s.insert("turning_points".into(), json!(turning_summary(sol)));
         s.insert("complete".into(), json!(sol.complete));
         if param.is_none() {
             if let Some(p) = sol.points.first() {
@@ -249,6 +250,7 @@ impl HarmonicBalance {
                 s.insert("amax".into(), serde_json::Value::Object(a));
                 s.insert("stable".into(), json!(p.stable));
                 s.insert("leading_multiplier".into(), json!(p.leading_multiplier));
+                s.insert("leading_exponent_1_s".into(), json!(p.leading_exponent));
                 s.insert("newton_iterations".into(), json!(p.newton_iterations));
                 out.report.push(format!(
                     "H = {}, N = {}; A_max: {}; {}",
@@ -262,10 +264,14 @@ impl HarmonicBalance {
                         .join(", "),
                     match p.stable {
                         Some(true) => "stable".to_string(),
-                        Some(false) => format!(
-                            "unstable (leading multiplier {:.4})",
-                            p.leading_multiplier.unwrap_or(f64::NAN)
-                        ),
+                        Some(false) => match (p.leading_multiplier, p.leading_exponent) {
+                            (Some(m), _) => format!("unstable (leading multiplier {m:.4})"),
+                            (None, Some(e)) => format!(
+                                "unstable (leading Floquet exponent {e:.4e} 1/s: the multiplier \
+                                 exceeds 1e308)"
+                            ),
+                            (None, None) => "unstable".to_string(),
+                        },
                         None => "stability not computed".to_string(),
                     }
                 ));
@@ -292,14 +298,52 @@ impl HarmonicBalance {
     }
 }
 
-/// The turning points' parameters in config units (Hz or rpm).
+/// The turning points' refined parameters in config units (Hz or rpm).
 fn turning_values(sol: &HbSolution) -> Vec<f64> {
     let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
-    sol.turning_points
+    sol.folds
         .iter()
-        .filter_map(|&i| sol.points.get(i))
-        .map(|q| p.to_user(q.parameter))
+        .map(|f| p.to_user(f.point.parameter))
         .collect()
+}
+
+/// The `turning_points` summary entries: per refined fold the computed point just past it
+/// (`index`, a row of `<name>.csv`), the parameter (`frequency_hz` or `speed_rpm`), `refined`,
+/// `amax` per orbit point (m) and `amp` per DOF (m or rad) there.
+fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
+    let p = sol.parameter.unwrap_or(ContinuationParameter::Speed);
+    sol.folds
+        .iter()
+        .map(|f| {
+            let mut e = serde_json::Map::new();
+            e.insert("index".into(), json!(f.index));
+            e.insert(p.column().into(), json!(p.to_user(f.point.parameter)));
+            e.insert("refined".into(), json!(f.refined));
+            let named = |names: &[String], v: &[f64]| {
+                serde_json::Value::Object(
+                    names
+                        .iter()
+                        .zip(v)
+                        .map(|(n, v)| (n.clone(), json!(v)))
+                        .collect(),
+                )
+            };
+            e.insert(
+                "amax".into(),
+                named(&sol.orbit_points, &f.point.orbit_amplitude),
+            );
+            e.insert("amp".into(), named(&sol.dof_names, &f.point.dof_amplitude));
+            serde_json::Value::Object(e)
+        })
+        .collect()
+}
+
+/// The points a curve is drawn through, then the refined turning points (each plotted curve's
+/// values follow this order: [`add_curves`] splits them).
+fn curve_points(
+    sol: &HbSolution,
+) -> impl Iterator<Item = &whirl_solvers::harmonic_balance::HbPoint> {
+    sol.points.iter().chain(sol.folds.iter().map(|f| &f.point))
 }
 
 /// `12.3456, 23.4567` or `none`, for the report line.
@@ -341,8 +385,8 @@ fn stability_runs(stable: &[Option<bool>]) -> Vec<(usize, usize, bool)> {
     runs
 }
 
-/// One response-curve panel: `curves` (label, value per point) against the parameter;
-/// unstable parts dashed, turning points marked.
+/// One response-curve panel: `curves` (label, value per point of [`curve_points`]) against
+/// the parameter; unstable parts dashed, turning points marked.
 fn curve_panel(
     title: String,
     x_label: &str,
@@ -356,8 +400,9 @@ fn curve_panel(
     panel
 }
 
-/// Adds `curves` of `sol` to `panel` in the colours from `first_color` on (unstable parts
-/// dashed, turning points marked; their legend entries only with `legend_styles`).
+/// Adds `curves` of `sol` (values per point of [`curve_points`]) to `panel` in the colours
+/// from `first_color` on (unstable parts dashed, the refined turning points marked; their
+/// legend entries only with `legend_styles`).
 fn add_curves(
     panel: &mut Panel,
     sol: &HbSolution,
@@ -384,9 +429,10 @@ fn add_curves(
             panel.series.push(if st { s } else { s.dashed() });
         }
         let folds: Vec<(f64, f64)> = sol
-            .turning_points
+            .folds
             .iter()
-            .filter_map(|&i| xy.get(i).copied())
+            .zip(values.iter().skip(sol.points.len()))
+            .map(|(f, v)| (p.to_user(f.point.parameter), *v))
             .collect();
         if !folds.is_empty() {
             let mut s = Series::scatter(
@@ -469,7 +515,7 @@ fn family_figure(name: &str, sols: &[HbSolution], speeds: &[f64]) -> Figure {
         let mut panel = Panel::new(t.clone(), x_label, *y_label);
         panel.legend = Legend::Outside;
         for (k, (sol, rpm)) in sols.iter().zip(speeds).enumerate() {
-            let values = sol.points.iter().map(|q| get(q)).collect();
+            let values = curve_points(sol).map(|q| get(q)).collect();
             add_curves(
                 &mut panel,
                 sol,
@@ -500,7 +546,7 @@ pub fn curve_figure(name: &str, sol: &HbSolution) -> Figure {
             .map(|(k, n)| {
                 (
                     n.clone(),
-                    sol.points.iter().map(|q| get(q)[k] * 1e6).collect(),
+                    curve_points(sol).map(|q| get(q)[k] * 1e6).collect(),
                 )
             })
             .collect()

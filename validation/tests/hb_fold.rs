@@ -160,8 +160,11 @@ fn hill_shortcut_equals_every_block_solved() {
         let full = hill_reference(&mut sys, &p.coefficients, 1e-7).unwrap();
         assert_eq!(fast.stable, full.stable, "{} Hz", hz_of(p.parameter));
         assert_eq!(fast.stable, p.stable.unwrap());
-        let rel =
-            (fast.leading_multiplier - full.leading_multiplier).abs() / full.leading_multiplier;
+        let (fm, rm) = (
+            fast.leading_multiplier.unwrap(),
+            full.leading_multiplier.unwrap(),
+        );
+        let rel = (fm - rm).abs() / rm;
         assert!(rel < 1e-9, "{} Hz: {rel}", hz_of(p.parameter));
         assert_eq!(fast.exponents.len(), full.exponents.len());
         // The real parts, sorted (the kept set's imaginary parts may pick other shifted copies of
@@ -203,4 +206,122 @@ fn about_one_corrector_step_per_point() {
     );
     assert!(per_point < 1.8, "{per_point}");
     assert!(s.points.len() < 260, "{}", s.points.len());
+}
+
+/// The branch through a fold parametrized by one coefficient instead of the arc length: the
+/// solution of `R(x, lambda) = 0, x_j = c` by Newton in (x, lambda) (`R_lambda` by central
+/// differences), independent of the continuation. Returns lambda (rad/s) and x.
+fn solve_at_coefficient(
+    samples: usize,
+    guess: &[f64],
+    lambda0: f64,
+    j: usize,
+    c: f64,
+) -> (f64, Vec<f64>) {
+    use whirl_core::faer::{linalg::solvers::Solve, Mat};
+    use whirl_solvers::harmonic_balance::aft::{Basis, HbSystem};
+    let nd = guess.len();
+    let sys_at = |l: f64| {
+        let m = fold_rotor(units::rad_s_to_hz(l)).unwrap();
+        HbSystem::new(Basis::new(H, samples), m, l)
+    };
+    let (mut x, mut l) = (guess.to_vec(), lambda0);
+    x[j] = c;
+    let mut r = vec![0.0; nd];
+    for it in 0..30 {
+        let mut sys = sys_at(l);
+        let mut jac = Mat::<f64>::zeros(nd, nd);
+        sys.residual_jacobian(&x, &mut r, jac.as_mut());
+        let scale = sys.forcing().iter().map(|v| v * v).sum::<f64>().sqrt();
+        let rel = r.iter().map(|v| v * v).sum::<f64>().sqrt() / scale;
+        if rel < 1e-13 {
+            return (l, x);
+        }
+        assert!(it < 29, "no convergence at c = {c}: {rel:e}");
+        let h = 1e-6 * l;
+        let (mut rp, mut rm) = (vec![0.0; nd], vec![0.0; nd]);
+        sys_at(l + h).residual(&x, &mut rp);
+        sys_at(l - h).residual(&x, &mut rm);
+        // [[J, R_lambda], [e_j^T, 0]] (dx, dl) = -(R, 0).
+        let a = Mat::from_fn(nd + 1, nd + 1, |i, k| match (i < nd, k < nd) {
+            (true, true) => jac[(i, k)],
+            (true, false) => (rp[i] - rm[i]) / (2.0 * h),
+            (false, true) => (k == j) as u8 as f64,
+            (false, false) => 0.0,
+        });
+        let b = Mat::from_fn(nd + 1, 1, |i, _| if i < nd { -r[i] } else { 0.0 });
+        let d = a.partial_piv_lu().solve(&b);
+        for i in 0..nd {
+            x[i] += d[(i, 0)];
+        }
+        l += d[(nd, 0)];
+    }
+    unreachable!()
+}
+
+/// The turning points are refined, not the nearest computed points: each fold's frequency
+/// equals the extremum of the frequency along the branch parametrized by the coefficient that
+/// moves most between the two computed points around it ([`solve_at_coefficient`], extremum
+/// by golden section to 1e-10 of the coefficient's range: the frequency is then exact to
+/// ~1e-20 relative, quadratic near the extremum) to 1e-9 relative, and the fold's z amplitude
+/// the reference solution's to 1e-6 relative (the coefficient, unlike the frequency, is only
+/// first order in the position along the branch). Before: the lower fold was reported at the
+/// computed point 31.0705 Hz, 0.0085 Hz past the fold at 31.0620.
+#[test]
+fn turning_points_are_refined_to_the_fold() {
+    let s = curve();
+    assert_eq!(s.folds.len(), s.turning_points.len());
+    for (f, &i) in s.folds.iter().zip(&s.turning_points) {
+        assert_eq!(f.index, i);
+        assert!(f.refined);
+        let (a, b) = (&s.points[i - 1], &s.points[i]);
+        let j = (0..a.coefficients.len())
+            .max_by(|&p, &q| {
+                let d = |k: usize| (a.coefficients[k] - b.coefficients[k]).abs();
+                d(p).total_cmp(&d(q))
+            })
+            .unwrap();
+        let upper = f.point.parameter > a.parameter;
+        // The frequency along the branch, its extremum (max at the upper fold, min at the
+        // lower) by golden section between the two computed coefficients.
+        let lam = |c: f64| {
+            solve_at_coefficient(s.samples, &f.point.coefficients, f.point.parameter, j, c)
+        };
+        let sign = if upper { -1.0 } else { 1.0 };
+        let (mut lo, mut hi) = {
+            let (p, q) = (a.coefficients[j], b.coefficients[j]);
+            (p.min(q), p.max(q))
+        };
+        let range = hi - lo;
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c1, mut c2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (sign * lam(c1).0, sign * lam(c2).0);
+        while hi - lo > 1e-10 * range {
+            if f1 < f2 {
+                hi = c2;
+                (c2, f2) = (c1, f1);
+                c1 = hi - g * (hi - lo);
+                f1 = sign * lam(c1).0;
+            } else {
+                lo = c1;
+                (c1, f1) = (c2, f2);
+                c2 = lo + g * (hi - lo);
+                f2 = sign * lam(c2).0;
+            }
+        }
+        let (l_ref, x_ref) = lam(0.5 * (lo + hi));
+        let z_ref = x_ref[2 * 5 + 2].hypot(x_ref[5 + 2]);
+        let z_fold = f.point.harmonic_amplitude[2][1];
+        let rel = (f.point.parameter - l_ref).abs() / l_ref;
+        let grid = (b.parameter - l_ref).abs().min((a.parameter - l_ref).abs()) / l_ref;
+        println!(
+            "fold after point {i}: {:.9} Hz (reference {:.9} Hz, relative {rel:.2e}; nearest \
+             computed point {grid:.2e} away); z first harmonic {z_fold:.9e} m (reference \
+             {z_ref:.9e})",
+            units::rad_s_to_hz(f.point.parameter),
+            units::rad_s_to_hz(l_ref)
+        );
+        assert!(rel < 1e-9, "{rel}");
+        assert!((z_fold - z_ref).abs() < 1e-6 * z_ref);
+    }
 }

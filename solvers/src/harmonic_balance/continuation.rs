@@ -9,7 +9,9 @@
 //! - predictor: the cubic Hermite through the previous point and this one with their tangents,
 //!   extrapolated by the step `ds` in arc length (error O(ds^4); the tangent alone leaves
 //!   O(ds^2)); along `t` from the first point;
-//! - corrector on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` with the bordered matrix
+//! - corrector on `[R(x, lambda) / s_R; t . (y - y_p)] = 0` (converged when `||R|| <= tol
+//!   ||P F||`, `P F` at the iterate's parameter: relative to the current point) with the
+//!   bordered matrix
 //!   `[[J s_x, R_lambda s_l] / s_R; t]`: a Newton step with the exact x-Jacobian at the
 //!   predicted point (`R_lambda` by a forward difference in lambda), then Broyden's rank-one
 //!   updates of that matrix (quasi-Newton: no more Jacobians), and a fresh matrix at an iterate
@@ -19,7 +21,13 @@
 //!   turning points, where the lambda component of t changes sign;
 //! - adaptive step: grow by 1.5 after a corrector that needed <= 3 iterations, halve on a
 //!   failed corrector or a tangent that turned by more than ~25 degrees; below `min_step` the
-//!   continuation is stuck and says where.
+//!   continuation is stuck and says where;
+//! - turning points: where the tangent's lambda component changes sign between two points,
+//!   refined to where it vanishes (`refine_fold`: regula falsi in the arc length on the
+//!   Hermite cubic through the two, each guess corrected onto the branch), 2-3 corrector solves
+//!   per fold;
+//! - the end: a step past `stop` is accepted only when a Newton solve at `stop` (from the
+//!   interpolation) converges, else it is halved; the last point is `stop` exactly.
 //!
 //! A point costs, on the fold case of `benches/benches/hb_fold.rs`, 1.4 corrector iterations:
 //! one Jacobian, 2.4 residuals plus one for `R_lambda`, 1.4 LUs of the active block (the
@@ -121,6 +129,8 @@ pub struct Branch {
     pub points: Vec<BranchPoint>,
     /// Indices `i` with a turning point between points `i - 1` and `i`.
     pub turning_points: Vec<usize>,
+    /// The turning points refined, one per entry of `turning_points` (in the same order).
+    pub folds: Vec<Fold>,
     /// False when `max_points` ran out before `stop`.
     pub complete: bool,
     pub notes: Vec<String>,
@@ -354,8 +364,284 @@ fn tangent_from_bordered(w: &mut Work, lambda: f64, t: &mut [f64], factored: boo
     Ok(())
 }
 
+/// What a converged corrector left: its chord iterations and the fundamental at its parameter.
+struct Corrected {
+    iterations: usize,
+    omega: f64,
+}
+
+/// The corrector of [`continue_branch`] from the prediction `y_pred` (scaled unknowns) on the
+/// hyperplane through it normal to `t`: chord iterations on the bordered matrix (fresh at the
+/// predicted point, Broyden-updated, refreshed at an iterate whose residual fell by less than
+/// [`CHORD_RATE`]), into `xc`, `lc`. Converged when `||R|| <= tolerance ||P F||` with `P F`
+/// at the iterate's own parameter (see [`residual_scale`]): a tolerance relative to the current
+/// point, so a curve whose forcing grows along it (unbalance ~ speed^2) does not ask for a
+/// residual below round-off. `None` (with `last_error` set) when it did not converge; on
+/// convergence `w.ext` holds the matrix of the last step, factored in `w.lu` when
+/// `iterations > 0`.
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+fn correct(
+    tr: &mut Tracker<'_>,
+    w: &mut Work,
+    xc: &mut [f64],
+    lc: &mut f64,
+    y_pred: &[f64],
+    t: &[f64],
+    sx: f64,
+    sl: f64,
+    max_iterations: usize,
+    tolerance: f64,
+    last_error: &mut String,
+) -> Option<Corrected> {
+    let nd = xc.len();
+    xc.iter_mut().zip(y_pred).for_each(|(a, b)| *a = b * sx);
+    *lc = y_pred[nd] * sl;
+    let mut prev_rel = f64::INFINITY;
+    for it in 0..=max_iterations {
+        if let Err(e) = tr.set(*lc) {
+            *last_error = e.to_string();
+            return None;
+        }
+        tr.sys.residual(xc, &mut w.r);
+        // At the iterate's parameter (the border below moves the tracker on by h).
+        let omega = tr.sys.omega();
+        let sr = residual_scale(&mut tr.sys, xc);
+        if it == 0 {
+            // The bordered matrix at the predicted point: the first step's, and the
+            // tangent's when the prediction already converged.
+            if let Err(e) = bordered_after_residual(tr, w, xc, *lc, t, sx, sl) {
+                *last_error = e.to_string();
+                return None;
+            }
+        }
+        let rel = norm(&w.r) / sr;
+        if !rel.is_finite() {
+            *last_error = "non-finite residual".into();
+            return None;
+        }
+        if rel <= tolerance {
+            return Some(Corrected {
+                iterations: it,
+                omega,
+            });
+        }
+        if it == max_iterations {
+            *last_error = format!(
+                "corrector did not converge in {it} iterations (relative residual {rel:.3e})"
+            );
+            return None;
+        }
+        if it > 0 {
+            if rel > CHORD_RATE * prev_rel {
+                if let Err(e) = bordered_after_residual(tr, w, xc, *lc, t, sx, sl) {
+                    *last_error = e.to_string();
+                    return None;
+                }
+            } else {
+                broyden_update(w, sx);
+            }
+        }
+        prev_rel = rel;
+        // Rows 0..nd of the bordered system are stored times s_R / s_x (see `bordered`).
+        for i in 0..nd {
+            w.rhs[i] = -w.r[i] / sx;
+        }
+        let arc: f64 = (0..nd)
+            .map(|i| t[i] * (xc[i] / sx - y_pred[i]))
+            .sum::<f64>()
+            + t[nd] * (*lc / sl - y_pred[nd]);
+        w.rhs[nd] = -arc;
+        if !w
+            .lu
+            .solve_blocks_in_place(w.ext.as_ref(), &mut w.rhs, Some(&w.labels))
+        {
+            *last_error = format!("singular bordered Jacobian (relative residual {rel:.3e})");
+            return None;
+        }
+        for i in 0..nd {
+            xc[i] += w.rhs[i] * sx;
+        }
+        *lc += w.rhs[nd] * sl;
+        w.delta.copy_from_slice(&w.rhs);
+    }
+    None
+}
+
+/// A turning point (fold) of the branch, located between two computed points and refined.
+#[derive(Clone, Debug)]
+pub struct Fold {
+    /// The computed point just past it: its entry of [`Branch::turning_points`].
+    pub index: usize,
+    /// rad/s.
+    pub parameter: f64,
+    pub fundamental: f64,
+    pub x: Vec<f64>,
+    /// d lambda / ds of the unit tangent there (scaled): zero at the exact fold; below
+    /// [`FOLD_TANGENT_TOLERANCE`] when `refined`.
+    pub tangent_parameter: f64,
+    /// False when the refinement failed: then the point is the last converged iterate of it
+    /// (between the two computed points, closer to the fold than either) and a note says why.
+    pub refined: bool,
+}
+
+/// The fold refinement stops when the parameter component of the unit tangent (scaled) is
+/// below this: near a fold `lambda(s) = lambda* - kappa (s - s*)^2 / 2` and `t_lambda =
+/// -kappa (s - s*)`, so the parameter is then within `t_lambda^2 / (2 kappa)` ~ 1e-14 / kappa
+/// (scaled by the range) of the fold's.
+pub const FOLD_TANGENT_TOLERANCE: f64 = 1e-7;
+
+/// Most corrector solves of one fold refinement (each is one point's work; 2-3 suffice).
+const FOLD_ITERATIONS: usize = 8;
+
+/// One end of the arc that brackets a fold: a point (scaled unknowns) and its unit tangent.
+struct ArcEnd {
+    y: Vec<f64>,
+    t: Vec<f64>,
+}
+
+/// The cubic Hermite `p(u)`, u in [0, 1], from `a` to `b` with the end tangents times the chord
+/// length `d`, and its derivative, into `p`, `dp`.
+fn hermite(a: &ArcEnd, b: &ArcEnd, d: f64, u: f64, p: &mut [f64], dp: &mut [f64]) {
+    let (u2, u3) = (u * u, u * u * u);
+    let (h00, h10, h01, h11) = (
+        2.0 * u3 - 3.0 * u2 + 1.0,
+        u3 - 2.0 * u2 + u,
+        -2.0 * u3 + 3.0 * u2,
+        u3 - u2,
+    );
+    let (g00, g10, g01, g11) = (
+        6.0 * u2 - 6.0 * u,
+        3.0 * u2 - 4.0 * u + 1.0,
+        -6.0 * u2 + 6.0 * u,
+        3.0 * u2 - 2.0 * u,
+    );
+    for i in 0..p.len() {
+        p[i] = h00 * a.y[i] + h10 * d * a.t[i] + h01 * b.y[i] + h11 * d * b.t[i];
+        dp[i] = g00 * a.y[i] + g10 * d * a.t[i] + g01 * b.y[i] + g11 * d * b.t[i];
+    }
+}
+
+/// Where the parameter component of [`hermite`] has its extremum on (0, 1): the root of the
+/// quadratic `dp_lambda(u)` between the ends (where it changes sign); the secant root of the
+/// end tangents' parameter components if the quadratic has none there.
+fn hermite_extremum(a: &ArcEnd, b: &ArcEnd, d: f64) -> f64 {
+    let l = a.y.len() - 1;
+    let (ya, yb, ta, tb) = (a.y[l], b.y[l], d * a.t[l], d * b.t[l]);
+    // dp/du = c2 u^2 + c1 u + c0.
+    let c2 = 6.0 * ya + 3.0 * ta - 6.0 * yb + 3.0 * tb;
+    let c1 = -6.0 * ya - 4.0 * ta + 6.0 * yb - 2.0 * tb;
+    let c0 = ta;
+    let secant = ta / (ta - tb);
+    let disc = c1 * c1 - 4.0 * c2 * c0;
+    if c2.abs() > 1e-12 * (c1.abs() + c0.abs()) && disc >= 0.0 {
+        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+        for u in [q / c2, c0 / q] {
+            if u > 0.0 && u < 1.0 {
+                return u;
+            }
+        }
+    } else if c1 != 0.0 {
+        let u = -c0 / c1;
+        if u > 0.0 && u < 1.0 {
+            return u;
+        }
+    }
+    secant
+}
+
+/// Locates the fold between the computed points `a` and `b` (scaled unknowns and unit tangents
+/// whose parameter components have opposite signs): regula falsi in the arc length on
+/// `t_lambda`, each guess the extremum in lambda of the cubic Hermite through the bracket's
+/// ends ([`hermite_extremum`]), corrected on the hyperplane normal to the cubic's tangent
+/// there (which lies along x at the fold: the bordered matrix stays regular there, as
+/// `R_lambda` is outside the range of the singular `J`), its tangent from the corrector's
+/// matrix; the new point replaces the end whose `t_lambda` has its sign. Stops when
+/// `|t_lambda| <= FOLD_TANGENT_TOLERANCE`. Returns the point (x, lambda, fundamental,
+/// t_lambda) and whether it met the tolerance; `Err` with the reason when no corrector
+/// converged.
+#[allow(clippy::too_many_arguments)]
+fn refine_fold(
+    tr: &mut Tracker<'_>,
+    w: &mut Work,
+    mut a: ArcEnd,
+    mut b: ArcEnd,
+    sx: f64,
+    sl: f64,
+    params: &ContinuationParams,
+    newton: &NewtonParams,
+) -> std::result::Result<(Vec<f64>, f64, f64, f64, bool), String> {
+    let nd = a.y.len() - 1;
+    let (mut p, mut dp) = (vec![0.0; nd + 1], vec![0.0; nd + 1]);
+    let mut xc = vec![0.0; nd];
+    let mut lc = 0.0;
+    let mut t_new = vec![0.0; nd + 1];
+    let mut last_error = String::new();
+    let mut best: Option<(Vec<f64>, f64, f64, f64)> = None;
+    for _ in 0..FOLD_ITERATIONS {
+        let d = norm(
+            &a.y.iter()
+                .zip(&b.y)
+                .map(|(u, v)| v - u)
+                .collect::<Vec<f64>>(),
+        );
+        let u = hermite_extremum(&a, &b, d);
+        hermite(&a, &b, d, u, &mut p, &mut dp);
+        let nrm = norm(&dp);
+        if !(nrm > 0.0) {
+            break;
+        }
+        dp.iter_mut().for_each(|v| *v /= nrm);
+        let Some(c) = correct(
+            tr,
+            w,
+            &mut xc,
+            &mut lc,
+            &p,
+            &dp,
+            sx,
+            sl,
+            params.corrector_iterations,
+            newton.tolerance,
+            &mut last_error,
+        ) else {
+            break;
+        };
+        if let Err(e) = tangent_from_bordered(w, lc, &mut t_new, c.iterations > 0) {
+            last_error = e.to_string();
+            break;
+        }
+        let tl = t_new[nd];
+        best = Some((xc.clone(), lc, c.omega, tl));
+        if tl.abs() <= FOLD_TANGENT_TOLERANCE {
+            return Ok((xc, lc, c.omega, tl, true));
+        }
+        let end = ArcEnd {
+            y: xc
+                .iter()
+                .map(|v| v / sx)
+                .chain(std::iter::once(lc / sl))
+                .collect(),
+            t: t_new.clone(),
+        };
+        if (tl > 0.0) == (a.t[nd] > 0.0) {
+            a = end;
+        } else {
+            b = end;
+        }
+    }
+    match best {
+        Some((x, l, om, tl)) => Ok((x, l, om, tl, false)),
+        None => Err(last_error),
+    }
+}
+
 /// Continues from the converged solution `x0` at `start` towards `stop` (rad/s).
 /// `to_user(lambda)` converts a parameter value to config units for messages.
+///
+/// The last point is exactly `stop`: a step that passes it is accepted only when a Newton solve
+/// at `stop` (from the interpolation between its ends) converges; otherwise the step is halved
+/// as for a failed corrector. A turning point between two points is refined
+/// (`refine_fold`) into [`Branch::folds`].
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
 pub fn continue_branch(
     tr: &mut Tracker<'_>,
@@ -371,8 +657,6 @@ pub fn continue_branch(
     let dir = (stop - start).signum();
     let sl = (stop - start).abs();
     let mut sx = x0.iter().fold(0.0, |m: f64, v| m.max(v.abs())).max(1e-300);
-    tr.set(start)?;
-    let sr = residual_scale(&mut tr.sys, &x0);
     let unit = |user_step: f64| params.parameter.to_si(user_step) / sl;
     let (mut ds, ds_min, ds_max) = (
         unit(params.step),
@@ -406,6 +690,7 @@ pub fn continue_branch(
             tangent_parameter: t[nd],
         }],
         turning_points: Vec::new(),
+        folds: Vec::new(),
         complete: false,
         notes: Vec::new(),
     };
@@ -413,8 +698,10 @@ pub fn continue_branch(
     let mut previous: Option<(Vec<f64>, f64, Vec<f64>)> = None;
     let mut y_pred = vec![0.0; nd + 1];
     let mut xc = vec![0.0; nd];
+    let mut lc = 0.0;
     let mut t_new = vec![0.0; nd + 1];
     let mut last_error = String::new();
+    let mut landing = Newton::new(nd, lu);
     while branch.points.len() < params.max_points {
         // Predictor: the cubic through the previous point and this one with their tangents
         // (Hermite, in the arc length s, extrapolated to ds: an error O(ds^4) where the
@@ -444,88 +731,61 @@ pub fn continue_branch(
                 }
             }
         }
-        // Corrector: chord iterations on the bordered matrix of the last point, refreshed at
-        // the current iterate when the residual falls by less than CHORD_RATE per iteration.
-        xc.iter_mut().zip(&y_pred).for_each(|(a, b)| *a = b * sx);
-        let mut lc = y_pred[nd] * sl;
-        let mut converged = None;
-        let mut prev_rel = f64::INFINITY;
-        for it in 0..=params.corrector_iterations {
-            let evaluated = if it == 0 {
-                bordered(tr, &mut w, &xc, lc, &t, sx, sl)
-            } else {
-                tr.set(lc).map(|()| tr.sys.residual(&xc, &mut w.r))
-            };
-            if let Err(e) = evaluated {
-                last_error = e.to_string();
-                break;
-            }
-            let rel = norm(&w.r) / sr;
-            if !rel.is_finite() {
-                last_error = "non-finite residual".into();
-                break;
-            }
-            if rel <= newton.tolerance {
-                converged = Some(it);
-                break;
-            }
-            if it == params.corrector_iterations {
-                last_error = format!(
-                    "corrector did not converge in {it} iterations (relative residual {rel:.3e})"
-                );
-                break;
-            }
-            if rel > CHORD_RATE * prev_rel {
-                if let Err(e) = bordered_after_residual(tr, &mut w, &xc, lc, &t, sx, sl) {
-                    last_error = e.to_string();
-                    break;
-                }
-            } else if it > 0 {
-                broyden_update(&mut w, sx);
-            }
-            prev_rel = rel;
-            // Rows 0..nd of the bordered system are stored times s_R / s_x (see `bordered`).
-            for i in 0..nd {
-                w.rhs[i] = -w.r[i] / sx;
-            }
-            let arc: f64 = (0..nd)
-                .map(|i| t[i] * (xc[i] / sx - y_pred[i]))
-                .sum::<f64>()
-                + t[nd] * (lc / sl - y_pred[nd]);
-            w.rhs[nd] = -arc;
-            if !w
-                .lu
-                .solve_blocks_in_place(w.ext.as_ref(), &mut w.rhs, Some(&w.labels))
-            {
-                last_error = format!("singular bordered Jacobian (relative residual {rel:.3e})");
-                break;
-            }
-            for i in 0..nd {
-                xc[i] += w.rhs[i] * sx;
-            }
-            lc += w.rhs[nd] * sl;
-            w.delta.copy_from_slice(&w.rhs);
-        }
+        let corrected = correct(
+            tr,
+            &mut w,
+            &mut xc,
+            &mut lc,
+            &y_pred,
+            &t,
+            sx,
+            sl,
+            params.corrector_iterations,
+            newton.tolerance,
+            &mut last_error,
+        );
         // At a converged iterate: the tangent from the bordered matrix of the last step (the
         // Jacobian at the predicted point, Broyden-updated; its factors reused), one step of
         // size ~ the predictor's error away from the point.
-        let mut omega_c = 0.0;
-        let accepted = match converged {
-            Some(it) => {
-                omega_c = tr.sys.omega();
+        let mut accepted = match corrected {
+            Some(c) => {
                 // The matrix of the last corrector step (unchanged since it was factored).
-                tangent_from_bordered(&mut w, lc, &mut t_new, it > 0)?;
+                tangent_from_bordered(&mut w, lc, &mut t_new, c.iterations > 0)?;
                 let cos: f64 = t.iter().zip(&t_new).map(|(a, b)| a * b).sum();
                 if cos < 0.9 && ds > ds_min {
                     last_error = format!("the tangent turned too fast (cos {cos:.3})");
                     None
                 } else {
-                    Some(it)
+                    Some(c)
                 }
             }
             None => None,
         };
-        let Some(it) = accepted else {
+        // Past the end: land exactly on `stop` by a Newton solve from the interpolation, or
+        // take a shorter step.
+        if accepted.is_some() && dir * (lc - stop) >= 0.0 {
+            let a = (stop - lambda) / (lc - lambda);
+            let mut xs: Vec<f64> = x.iter().zip(&xc).map(|(p, q)| p + a * (q - p)).collect();
+            tr.set(stop)?;
+            match landing.solve(&mut tr.sys, &mut xs, newton, "harmonic_balance") {
+                Ok(st) => {
+                    branch.points.push(BranchPoint {
+                        parameter: stop,
+                        fundamental: tr.sys.omega(),
+                        x: xs,
+                        iterations: st.iterations,
+                        tangent_parameter: t_new[nd],
+                    });
+                    branch.complete = true;
+                    return Ok(branch);
+                }
+                Err(e) => {
+                    last_error = format!("the solve at stop from a step past it failed: {e}");
+                    accepted = None;
+                }
+            }
+        }
+        let Some(c) = accepted else {
             ds *= 0.5;
             if ds < ds_min {
                 let p = branch.points.last().map_or(start, |p| p.parameter);
@@ -544,8 +804,70 @@ pub fn continue_branch(
             }
             continue;
         };
-        if it <= CHORD_GROW_ITERATIONS {
+        if c.iterations <= CHORD_GROW_ITERATIONS {
             ds = (ds * 1.5).min(ds_max);
+        }
+        if t_new[nd] * t[nd] < 0.0 {
+            let index = branch.points.len();
+            branch.turning_points.push(index);
+            let scaled = |x: &[f64], l: f64| -> Vec<f64> {
+                x.iter()
+                    .map(|v| v / sx)
+                    .chain(std::iter::once(l / sl))
+                    .collect()
+            };
+            let a = ArcEnd {
+                y: scaled(&x, lambda),
+                t: t.clone(),
+            };
+            let b = ArcEnd {
+                y: scaled(&xc, lc),
+                t: t_new.clone(),
+            };
+            let fold = match refine_fold(tr, &mut w, a, b, sx, sl, params, newton) {
+                Ok((xf, lf, omega, tl, refined)) => {
+                    if !refined {
+                        branch.notes.push(format!(
+                            "the turning point near {} = {:.6} was refined only to a tangent \
+                             parameter component {tl:.1e}",
+                            tr.family.describe(),
+                            to_user(lf)
+                        ));
+                    }
+                    Fold {
+                        index,
+                        parameter: lf,
+                        fundamental: omega,
+                        x: xf,
+                        tangent_parameter: tl,
+                        refined,
+                    }
+                }
+                Err(e) => {
+                    // The nearer computed point stands in.
+                    let (xf, lf, omega, tl) = if t[nd].abs() < t_new[nd].abs() {
+                        let p = branch.points.last().expect("the start point is there");
+                        (p.x.clone(), lambda, p.fundamental, t[nd])
+                    } else {
+                        (xc.clone(), lc, c.omega, t_new[nd])
+                    };
+                    branch.notes.push(format!(
+                        "the turning point near {} = {:.6} could not be refined ({e}): the \
+                         nearest computed point stands in",
+                        tr.family.describe(),
+                        to_user(lf)
+                    ));
+                    Fold {
+                        index,
+                        parameter: lf,
+                        fundamental: omega,
+                        x: xf,
+                        tangent_parameter: tl,
+                        refined: false,
+                    }
+                }
+            };
+            branch.folds.push(fold);
         }
         let prev_lambda = lambda;
         let prev_x = std::mem::replace(&mut x, xc.clone());
@@ -556,10 +878,7 @@ pub fn continue_branch(
                 *lp = prev_lambda;
                 tp.copy_from_slice(&t);
             }
-            None => previous = Some((prev_x.clone(), prev_lambda, t.clone())),
-        }
-        if t_new[nd] * t[nd] < 0.0 {
-            branch.turning_points.push(branch.points.len());
+            None => previous = Some((prev_x, prev_lambda, t.clone())),
         }
         t.copy_from_slice(&t_new);
         // The coefficient scale follows the largest amplitude met so far (the tangent is
@@ -576,43 +895,11 @@ pub fn continue_branch(
             }
             sx = amp;
         }
-        // Past the end: land exactly on `stop` by a Newton solve from the interpolation.
-        if dir * (lambda - stop) >= 0.0 {
-            let a = (stop - prev_lambda) / (lambda - prev_lambda);
-            let mut xs: Vec<f64> = prev_x
-                .iter()
-                .zip(&x)
-                .map(|(p, q)| p + a * (q - p))
-                .collect();
-            tr.set(stop)?;
-            let mut nw = Newton::new(nd, lu);
-            match nw.solve(&mut tr.sys, &mut xs, newton, "harmonic_balance") {
-                Ok(st) => branch.points.push(BranchPoint {
-                    parameter: stop,
-                    fundamental: tr.sys.omega(),
-                    x: xs,
-                    iterations: st.iterations,
-                    tangent_parameter: t[nd],
-                }),
-                Err(_) => branch.points.push(BranchPoint {
-                    parameter: lambda,
-                    fundamental: {
-                        tr.set(lambda)?;
-                        tr.sys.omega()
-                    },
-                    x: x.clone(),
-                    iterations: it,
-                    tangent_parameter: t[nd],
-                }),
-            }
-            branch.complete = true;
-            return Ok(branch);
-        }
         branch.points.push(BranchPoint {
             parameter: lambda,
-            fundamental: omega_c,
+            fundamental: c.omega,
             x: x.clone(),
-            iterations: it,
+            iterations: c.iterations,
             tangent_parameter: t[nd],
         });
         if dir * (lambda - start) < -0.01 * sl {

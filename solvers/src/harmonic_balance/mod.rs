@@ -351,8 +351,13 @@ pub struct HbPoint {
     pub harmonic_amplitude: Vec<Vec<f64>>,
     /// Hill's method; `None` when stability was not asked for.
     pub stable: Option<bool>,
-    /// `exp(max Re(s) T)`, the largest |Floquet multiplier|.
+    /// `exp(max Re(s) T)`, the largest |Floquet multiplier|; `None` when stability was not
+    /// asked for, and when it overflows a double (a growth by more than 1e308 per period:
+    /// [`HbPoint::leading_exponent`] has it).
     pub leading_multiplier: Option<f64>,
+    /// `max Re(s)` (1/s), the real part of the leading Floquet exponent: always finite when
+    /// stability was computed.
+    pub leading_exponent: Option<f64>,
     pub newton_iterations: usize,
 }
 
@@ -378,9 +383,25 @@ pub struct HbSolution {
     pub points: Vec<HbPoint>,
     /// Indices i with a turning point (fold) between points i - 1 and i.
     pub turning_points: Vec<usize>,
+    /// The turning points refined (one per entry of `turning_points`, in its order).
+    pub folds: Vec<TurningPoint>,
     /// False when a continuation ran out of `max_points`.
     pub complete: bool,
     pub notes: Vec<String>,
+}
+
+/// A turning point (fold) of a continuation, located between two computed points by the sign
+/// change of the tangent's parameter component and refined to where it vanishes
+/// ([`continuation::Fold`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TurningPoint {
+    /// The computed point just past the fold (its entry of [`HbSolution::turning_points`]).
+    pub index: usize,
+    /// False when the refinement did not reach its tolerance (a note says so).
+    pub refined: bool,
+    /// The solution at the fold: parameter, fundamental, amplitudes (no stability: a Floquet
+    /// multiplier is exactly 1 there).
+    pub point: HbPoint,
 }
 
 /// A CSV table: header and rows, already formatted.
@@ -421,7 +442,8 @@ impl HbSolution {
 
     /// `<name>.csv`: parameter (`frequency_hz` or `speed_rpm`), `amp_<dof>` per DOF,
     /// `amax_<point>` per orbit point, `<x>_h<k>` and `<y>_h<k>` (k = 0..H), `stable` (1/0,
-    /// empty if not computed), `leading_multiplier`.
+    /// empty if not computed), `leading_multiplier` (empty if not computed or beyond 1e308),
+    /// `leading_exponent_1_s` (max Re s, 1/s; empty if not computed).
     pub fn csv(&self) -> Csv {
         let (col, p) = self.param_column();
         let mut header = vec![col.to_string()];
@@ -432,6 +454,7 @@ impl HbSolution {
         }
         header.push("stable".into());
         header.push("leading_multiplier".into());
+        header.push("leading_exponent_1_s".into());
         let rows = self
             .points
             .iter()
@@ -444,6 +467,7 @@ impl HbSolution {
                 }
                 r.push(pt.stable.map_or(String::new(), |s| (s as u8).to_string()));
                 r.push(pt.leading_multiplier.map_or(String::new(), num));
+                r.push(pt.leading_exponent.map_or(String::new(), num));
                 r
             })
             .collect();
@@ -676,6 +700,7 @@ fn make_point(
         harmonic_amplitude,
         stable: None,
         leading_multiplier: None,
+        leading_exponent: None,
         newton_iterations: iterations,
     }
 }
@@ -781,6 +806,7 @@ fn solution_shell(
             .collect(),
         points: Vec::new(),
         turning_points: Vec::new(),
+        folds: Vec::new(),
         complete: true,
         notes: Vec::new(),
     }
@@ -831,7 +857,8 @@ pub fn solve_from(
     if params.stability {
         let s = stability::hill(&mut sys, &p.coefficients, STABILITY_TOLERANCE)?;
         p.stable = Some(s.stable);
-        p.leading_multiplier = Some(s.leading_multiplier);
+        p.leading_multiplier = s.leading_multiplier;
+        p.leading_exponent = Some(s.leading_exponent);
     }
     out.points.push(p);
     Ok(out)
@@ -935,6 +962,15 @@ pub fn run(
             bp.iterations,
         )
     };
+    out.folds = branch
+        .folds
+        .into_iter()
+        .map(|f| TurningPoint {
+            index: f.index,
+            refined: f.refined,
+            point: make_point(n, &phases, &orbit, f.parameter, f.fundamental, f.x, 0),
+        })
+        .collect();
     let points: Vec<Result<HbPoint>> = if params.stability {
         let basis = tr.sys.basis.clone();
         branch
@@ -951,7 +987,8 @@ pub fn run(
                     tr.set(pt.parameter)?;
                     let s = stability::hill(&mut tr.sys, &pt.coefficients, STABILITY_TOLERANCE)?;
                     pt.stable = Some(s.stable);
-                    pt.leading_multiplier = Some(s.leading_multiplier);
+                    pt.leading_multiplier = s.leading_multiplier;
+                    pt.leading_exponent = Some(s.leading_exponent);
                     Ok(pt)
                 },
             )

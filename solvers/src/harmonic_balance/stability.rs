@@ -7,9 +7,16 @@
 //! come from the small dense eigen kernel of the Campbell diagram
 //! ([`whirl_core::analysis::small_eigen`], faer's solver if its QR iteration stalls). Each true Floquet
 //! exponent appears 2H + 1 times, shifted by `i k w`; the 2n with the smallest `|Im s|` are
-//! kept, as in the literature (e.g. Peletan et al. 2013, Lazarus & Thomas 2010). The Floquet
-//! multipliers are `exp(s T)`, `T = 2 pi / w`; the solution is stable when every kept exponent
-//! has `Re s < tol w` (default tol 1e-7: round-off on an undamped system).
+//! kept, as in the literature (e.g. Peletan et al. 2013, Lazarus & Thomas 2010), one per
+//! Floquet multiplier ([`select`]): at a period doubling the critical exponents sit exactly on
+//! `|Im s| = w/2`, each with its conjugate there, which is the same multiplier (`e^{sT}` real
+//! and negative) and not a second exponent, so a conjugate is skipped there. Sorting by `|Im s|`
+//! alone lets round-off decide which pairs fill the 2n places (on a damped Mathieu oscillator
+//! at principal parametric resonance it kept the stable pair twice at some H and reported the
+//! unstable solution stable; the central-harmonic weight of the eigenvectors does not help
+//! either: a pair and its conjugate weigh the same). The Floquet multipliers are `exp(s T)`,
+//! `T = 2 pi / w`; the solution is stable when every kept exponent has `Re s < tol w` (default
+//! tol 1e-7: round-off on an undamped system).
 //!
 //! The eigenproblem is solved block by block over the uncoupled groups of unknowns (see
 //! [`hill`]): the same eigenvalues, at every point, for far less than one dense
@@ -25,8 +32,13 @@ use whirl_core::{Error, Result};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Stability {
     pub stable: bool,
-    /// The largest |Floquet multiplier| `exp(max Re s * T)`.
-    pub leading_multiplier: f64,
+    /// The largest real part of a kept exponent, `max Re s` (1/s): finite, the growth rate of
+    /// the least stable perturbation.
+    pub leading_exponent: f64,
+    /// The largest |Floquet multiplier| `exp(max Re s * T)`; `None` when it overflows a
+    /// double (`max Re s * T > 709`: a perturbation grows by more than 1e308 in a period),
+    /// and then [`Stability::leading_exponent`] tells the growth.
+    pub leading_multiplier: Option<f64>,
     /// The 2n kept Floquet exponents `(Re s, Im s)` (1/s, rad/s), by decreasing real part.
     pub exponents: Vec<(f64, f64)>,
 }
@@ -226,16 +238,67 @@ fn hill_blocks(sys: &mut HbSystem, x: &[f64], tolerance: f64, shortcut: bool) ->
             }
         }
     }
-    s.sort_by(|p, q| p.1.abs().total_cmp(&q.1.abs()));
-    s.truncate(2 * n);
+    select(&mut s, 2 * n, w);
     s.sort_by(|p, q| q.0.total_cmp(&p.0));
-    let max_re = s.first().map_or(f64::NEG_INFINITY, |p| p.0);
+    let Some(&(max_re, _)) = s.first() else {
+        return Err(Error::numerical("hill stability", "no Floquet exponents"));
+    };
+    if !max_re.is_finite() {
+        return Err(Error::numerical(
+            "hill stability",
+            format!("a Floquet exponent is not finite ({max_re})"),
+        ));
+    }
     let period = 2.0 * std::f64::consts::PI / w;
+    let mult = (max_re * period).exp();
     Ok(Stability {
         stable: max_re < tolerance * w,
-        leading_multiplier: (max_re * period).exp(),
+        leading_exponent: max_re,
+        leading_multiplier: mult.is_finite().then_some(mult),
         exponents: s,
     })
+}
+
+/// Relative width (of w) of the band around `|Im s| = w/2` in which [`select`] pairs
+/// conjugates: the critical exponents of a period doubling come out of the eigen solver there
+/// to ~1e-12 w (measured on the Mathieu oscillator, H = 3..10).
+const HALF_BAND: f64 = 1e-6;
+
+/// Keeps `count` of the Hill eigenvalues `s` (all copies `s + i k w` of each exponent): by
+/// increasing `|Im s|`, one per Floquet multiplier. On the band `|Im s| = w/2` (width
+/// `HALF_BAND`) an exponent and its conjugate are the same multiplier `-e^{Re s T}` (they
+/// differ by `i w`), so a conjugate (real part equal to round-off) of a kept band exponent is
+/// skipped, once per kept exponent
+/// (a double multiplier keeps its two). Off the band the smallest `|Im s|` are the distinct
+/// exponents of the central strip, as in the literature.
+pub fn select(s: &mut Vec<(f64, f64)>, count: usize, w: f64) {
+    s.sort_by(|p, q| p.1.abs().total_cmp(&q.1.abs()));
+    let on_band = |im: f64| (im.abs() - 0.5 * w).abs() <= HALF_BAND * w;
+    let tol = HALF_BAND * w;
+    // Kept band exponents whose conjugate has not been skipped yet.
+    let mut open: Vec<(f64, f64)> = Vec::new();
+    let mut kept = 0;
+    for i in 0..s.len() {
+        if kept == count {
+            break;
+        }
+        let e = s[i];
+        if on_band(e.1) {
+            // A conjugate: the real parts agree to round-off (the eigen solver returns
+            // complex pairs as exact conjugates).
+            let conjugate = |o: &(f64, f64)| {
+                (o.0 - e.0).abs() <= 1e-10 * (w + e.0.abs()) && (o.1 + e.1).abs() <= 2.0 * tol
+            };
+            if let Some(k) = open.iter().position(conjugate) {
+                open.swap_remove(k);
+                continue;
+            }
+            open.push(e);
+        }
+        s[kept] = e;
+        kept += 1;
+    }
+    s.truncate(kept);
 }
 
 #[cfg(test)]
