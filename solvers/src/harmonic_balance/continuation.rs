@@ -174,6 +174,27 @@ impl<'a> Tracker<'a> {
         }
     }
 
+    /// `dR/dlambda` at (x, lambda) as the continuation's bordered matrix takes it: the forward
+    /// difference `(R(x, lambda + h) - R(x, lambda)) / h`, `h = 1e-8 max(|lambda|, 1e-3
+    /// range)` (truncation and round-off both ~1e-8 relative), into `out`, from `r =
+    /// R(x, lambda)`; the tracker is left at lambda + h.
+    pub fn parameter_derivative(
+        &mut self,
+        x: &[f64],
+        lambda: f64,
+        range: f64,
+        r: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        let h = 1e-8 * lambda.abs().max(1e-3 * range);
+        self.set(lambda + h)?;
+        self.sys.residual(x, out);
+        for (o, ri) in out.iter_mut().zip(r) {
+            *o = (*o - ri) / h;
+        }
+        Ok(())
+    }
+
     /// Moves the system to parameter `lambda` (rebuilding the model) unless it is there.
     pub fn set(&mut self, lambda: f64) -> Result<()> {
         if lambda == self.lambda {
@@ -301,11 +322,9 @@ fn bordered_after_residual(
     debug_assert_eq!(tr.lambda, lambda);
     tr.sys
         .jacobian_after_residual(w.ext.as_mut().submatrix_mut(0, 0, nd, nd));
-    let h = 1e-8 * lambda.abs().max(1e-3 * sl);
-    tr.set(lambda + h)?;
-    tr.sys.residual(x, &mut w.rp);
+    tr.parameter_derivative(x, lambda, sl, &w.r, &mut w.rp)?;
     for i in 0..nd {
-        w.ext[(i, nd)] = (w.rp[i] - w.r[i]) / h * sl / sx;
+        w.ext[(i, nd)] = w.rp[i] * sl / sx;
     }
     set_border_row(w, t);
     border_blocks(&tr.sys, w);
