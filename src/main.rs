@@ -129,6 +129,9 @@ fn print_report(report: &whirl::RunReport, out: &Path) {
     for l in &report.lines {
         println!("{l}");
     }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
     println!(
         "wrote {} files to {}: {}",
         report.written.len(),

@@ -354,7 +354,7 @@ pub const PLUGINS: &[PluginDoc] = &[
                   theta_y, x_<bearing>, y_<bearing>..., then the velocities x_dot...), <name>_fft.csv (frequency_hz and \
                   the Hann-windowed one-sided amplitude spectrum of each column), <name>_poincare.csv (the state once \
                   per revolution, t = k 2 pi / Omega, from dense output), the orbit, FFT and Poincare plots, and in \
-                  summary.json the solver statistics, the FFT peaks and the verdict (periodic / quasi-periodic / unclassified).",
+                  summary.json the solver statistics, the FFT peaks and the verdict (growing / periodic / periodic with a decaying transient / quasi-periodic / unclassified).",
         fields: &[
             req("name", "-", "names the output files and the summary entry"),
             req("t_end", "s", "end of the integration, > 0"),
@@ -377,7 +377,7 @@ pub const PLUGINS: &[PluginDoc] = &[
                 "verdict",
                 "-",
                 "library defaults",
-                "Poincare classification thresholds: { point_tolerance = 1e-3, max_period = 12, max_curves = 8, min_curve_points = 12, max_angle_gap = pi/2, max_variation = 8 }",
+                "Poincare classification thresholds: { point_tolerance = 1e-3, max_period = 12, max_curves = 8, min_curve_points = 12, max_angle_gap = pi/2, max_variation = 8, scale_floor = 1e-4, trend_factor = 10 }",
             ),
         ],
     },

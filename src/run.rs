@@ -6,7 +6,8 @@
 //! ```json
 //! { "whirl_version": "...", "config": "...", "model": "...", "excitations": ["..."],
 //!   "analyses": { "<name>": { "type": "campbell", "wall_time_s": 0.01,
-//!                             "files": ["<name>.csv", ...], "notes": [...], ... } } }
+//!                             "files": ["<name>.csv", ...], "notes": [...],
+//!                             "warnings": [...], ... } } }
 //! ```
 //!
 //! where `...` are the analysis' own figures (critical speeds, peaks, amplitudes).
@@ -27,6 +28,8 @@ pub struct RunReport {
     pub lines: Vec<String>,
     /// The paths written (empty until [`write`]).
     pub written: Vec<PathBuf>,
+    /// The analyses' warnings, each `<name>: <warning>` (the CLI prints them on stderr).
+    pub warnings: Vec<String>,
 }
 
 /// Prefixes an error with the analysis it came from.
@@ -72,6 +75,7 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
             json!(out.files.iter().map(|f| f.name.clone()).collect::<Vec<_>>()),
         );
         entry.insert("notes".into(), json!(out.notes));
+        entry.insert("warnings".into(), json!(out.warnings));
         for (k, v) in out.summary {
             entry.insert(k, v);
         }
@@ -88,6 +92,12 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
         report
             .lines
             .extend(out.notes.iter().map(|l| format!("  note: {l}")));
+        report
+            .lines
+            .extend(out.warnings.iter().map(|l| format!("  warning: {l}")));
+        report
+            .warnings
+            .extend(out.warnings.iter().map(|l| format!("{}: {l}", a.name())));
         report.files.extend(out.files);
     }
     let summary = json!({

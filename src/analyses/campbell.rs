@@ -2,9 +2,10 @@
 //! speed, and the critical speeds where a mode crosses the synchronous (1x) line.
 //!
 //! The numerics are [`whirl_core::analysis::campbell`] (eigenvalues of the first-order state
-//! matrix, spec section 4). A critical speed is a root of `f_k(rpm) - rpm / 60` for the k-th
+//! matrix, spec section 4). A critical speed is a root of `f_k(rpm) - |rpm| / 60` for the k-th
 //! mode (ascending frequency): bracketed between two listed speeds, then refined by bisection
-//! with fresh eigen-solves to 1e-6 rpm, so it does not depend on the speed step.
+//! with fresh eigen-solves to 1e-6 rpm, so it does not depend on the speed step. Eigenvalues
+//! with a positive real part are listed in `summary.json` (`unstable`) and warned about.
 //!
 //! Outputs: `<name>.csv` with `speed_rpm, f1_hz..fN_hz, whirl_1..whirl_N, zeta_1..zeta_N`;
 //! `<name>.svg`/`.png`, the Campbell diagram (rpm vs Hz, the 1x line, forward and backward
@@ -15,7 +16,7 @@ use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
-use whirl_core::analysis::campbell::{campbell, modes, CampbellParams, Mode, Whirl};
+use whirl_core::analysis::campbell::{campbell, modes, CampbellParams, Instability, Mode, Whirl};
 use whirl_core::{units, Model, Result, Values};
 
 /// The `[[analyses]]` table of `type = "campbell"`.
@@ -60,7 +61,8 @@ pub fn critical_speeds(
     params: &CampbellParams,
 ) -> Result<Vec<CriticalSpeed>> {
     let nmodes = table.iter().map(Vec::len).max().unwrap_or(0);
-    let g = |ms: &[Mode], k: usize, rpm: f64| ms.get(k).map(|m| m.frequency_hz - rpm / 60.0);
+    // The 1x line is |rpm| / 60 (a negative speed spins the other way, at the same rate).
+    let g = |ms: &[Mode], k: usize, rpm: f64| ms.get(k).map(|m| m.frequency_hz - rpm.abs() / 60.0);
     let mut out = Vec::new();
     for k in 0..nmodes {
         for i in 0..speeds_rpm.len().saturating_sub(1) {
@@ -88,7 +90,7 @@ pub fn critical_speeds(
                 mode: k + 1,
                 whirl,
                 speed_rpm: rpm,
-                frequency_hz: rpm / 60.0,
+                frequency_hz: rpm.abs() / 60.0,
             });
         }
     }
@@ -113,7 +115,7 @@ fn bisect(
         }
         let mid = 0.5 * (lo + hi);
         let ms = modes_at(base, mid, params)?;
-        match ms.get(k).map(|m| m.frequency_hz - mid / 60.0) {
+        match ms.get(k).map(|m| m.frequency_hz - mid.abs() / 60.0) {
             Some(gm) if gm == 0.0 => return Ok(mid),
             Some(gm) if (gm > 0.0) == (glo > 0.0) => {
                 lo = mid;
@@ -194,6 +196,11 @@ impl super::Analysis for Campbell {
         out.summary.insert("speeds_rpm".into(), json!(speeds_rpm));
         out.summary.insert("modes".into(), Value::Array(per_mode));
         out.summary.insert("critical_speeds".into(), json!(crit));
+        let unstable = unstable_json(&c.unstable);
+        out.summary.insert("unstable".into(), json!(unstable));
+        if let Some(w) = instability_warning(&c.unstable, speeds.len()) {
+            out.warnings.push(w);
+        }
 
         out.report.push(format!(
             "{} speeds from {} to {} rpm, {n} modes ({})",
@@ -225,6 +232,65 @@ impl super::Analysis for Campbell {
         }
         Ok(out)
     }
+}
+
+/// The `unstable` entries of `summary.json`: `{ speed_rpm, eigenvalue_real_per_s,
+/// frequency_hz }` per eigenvalue with positive real part.
+pub fn unstable_json(unstable: &[Instability]) -> Vec<Value> {
+    let rpm = rounded_rpm;
+    unstable
+        .iter()
+        .map(|u| {
+            json!({
+                "speed_rpm": rpm(u.speed),
+                "eigenvalue_real_per_s": u.real_part,
+                "frequency_hz": u.frequency_hz,
+            })
+        })
+        .collect()
+}
+
+/// A speed (rad/s) in rpm, rounded to 1e-9 rpm (undoes the rpm -> rad/s -> rpm round trip).
+fn rounded_rpm(speed: f64) -> f64 {
+    let rpm = units::rad_s_to_rpm(speed);
+    let r = (rpm * 1e9).round() / 1e9;
+    if r.is_finite() {
+        r
+    } else {
+        rpm
+    }
+}
+
+/// One line on the instabilities found over `speeds` speeds (none if there are none): at how
+/// many speeds, over which range, and the largest growth rate.
+pub fn instability_warning(unstable: &[Instability], speeds: usize) -> Option<String> {
+    let worst = unstable
+        .iter()
+        .max_by(|a, b| a.real_part.total_cmp(&b.real_part))?;
+    let mut at: Vec<f64> = unstable.iter().map(|u| u.speed).collect();
+    at.dedup();
+    let (lo, hi) = at
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
+            (l.min(*s), h.max(*s))
+        });
+    let rpm = |s: f64| num(rounded_rpm(s));
+    let range = if at.len() == 1 {
+        format!("{} rpm", rpm(lo))
+    } else {
+        format!(
+            "{} of {speeds} speeds, {} to {} rpm",
+            at.len(),
+            rpm(lo),
+            rpm(hi)
+        )
+    };
+    Some(format!(
+        "the linear system is unstable at {range}: an eigenvalue with positive real part (largest {:+.4e} 1/s, at {:.4} Hz, {} rpm); free motion there grows without bound",
+        worst.real_part,
+        worst.frequency_hz,
+        rpm(worst.speed)
+    ))
 }
 
 /// Whirl colours and markers of the Campbell diagram.

@@ -7,16 +7,22 @@
 //! the excitation's own frequency (`frequency_ratio`, `frequency_hz`, ...) by each swept one.
 //!
 //! Outputs: `<name>.csv` with `speed_rpm, frequency_hz, amax_disk, amax_<bearing>...`;
-//! `<name>.svg`/`.png`, one panel per point, one curve per speed, log y axis; the peaks
-//! (strict local maxima of each curve) in `summary.json`.
+//! `<name>.svg`/`.png`, one panel per point, one curve per speed, log y axis; the peaks in
+//! `summary.json` and the report: each strict local maximum of a grid curve refined by
+//! golden-section search on the exact response between its grid neighbours
+//! ([`whirl_core::analysis::sweep::refined_peaks`]; `frequency_hz`, `amax`), with the grid's
+//! own (`grid_frequency_hz`, `grid_amax`). The CSV stays the grid. Speeds where the linear
+//! system is unstable are listed (`unstable`) and warned about.
 
+use super::campbell::{instability_warning, unstable_json};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Panel, Series};
 use crate::progress::Progress;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
-use whirl_core::analysis::sweep::{frequency_response, peaks};
+use whirl_core::analysis::campbell::{instabilities, CampbellParams};
+use whirl_core::analysis::sweep::{frequency_response, refined_peaks, Peak};
 use whirl_core::error::require_positive;
 use whirl_core::{units, Error, Model, Result, Values};
 
@@ -105,9 +111,24 @@ impl super::Analysis for FrequencyResponse {
         let mut points = Vec::new();
         let mut notes = Vec::new();
         let mut x0 = 1.0;
+        // Per speed and point, the peaks refined between their grid neighbours on the exact
+        // response (the grid maximum under-reads a lightly damped peak narrower than the step).
+        let mut refined: Vec<Vec<Vec<Peak>>> = Vec::with_capacity(speeds_rpm.len());
+        let mut unstable = Vec::new();
+        let mut unchecked = Vec::new();
+        let lti = model.time_invariant_part();
         for &rpm in &speeds_rpm {
-            let r =
-                frequency_response(model, self.excitation, &freqs, &[units::rpm_to_rad_s(rpm)])?;
+            let speed = units::rpm_to_rad_s(rpm);
+            let r = frequency_response(model, self.excitation, &freqs, &[speed])?;
+            refined.push(
+                (0..r.points.len())
+                    .map(|p| refined_peaks(model, self.excitation, &r, 0, p))
+                    .collect::<Result<Vec<_>>>()?,
+            );
+            match instabilities(lti.at_speed(speed).as_ref(), &CampbellParams::default()) {
+                Ok(u) => unstable.extend(u),
+                Err(e) => unchecked.push(format!("{} rpm ({e})", num(rpm))),
+            }
             points = r.points;
             notes = r.notes;
             x0 = r.amplitude;
@@ -136,19 +157,36 @@ impl super::Analysis for FrequencyResponse {
         }
         out.file(format!("{}.csv", self.name), csv.into_bytes());
 
-        // Peaks per speed and point.
+        // Peaks per speed and point: refined (frequency_hz, amax) and the grid's.
         let mut peak_list = Vec::new();
         for (s, rpm) in speeds_rpm.iter().enumerate() {
             let mut per_point = serde_json::Map::new();
             for (p, name) in points.iter().enumerate() {
-                let curve = &amax[s][p];
-                let pk: Vec<Value> = peaks(curve)
-                    .into_iter()
-                    .map(|i| json!({ "frequency_hz": freqs_hz[i], "amax": curve[i] }))
+                let pk: Vec<Value> = refined[s][p]
+                    .iter()
+                    .map(|k| {
+                        json!({
+                            "frequency_hz": units::rad_s_to_hz(k.frequency),
+                            "amax": k.amplitude,
+                            "grid_frequency_hz": units::rad_s_to_hz(k.grid_frequency),
+                            "grid_amax": k.grid_amplitude,
+                        })
+                    })
                     .collect();
                 per_point.insert(name.clone(), Value::Array(pk));
             }
             peak_list.push(json!({ "speed_rpm": rpm, "points": per_point }));
+        }
+        out.summary
+            .insert("unstable".into(), json!(unstable_json(&unstable)));
+        if !unchecked.is_empty() {
+            out.notes
+                .push(format!("stability not checked at {}", unchecked.join(", ")));
+        }
+        if let Some(w) = instability_warning(&unstable, speeds_rpm.len()) {
+            out.warnings.push(format!(
+                "{w}: the steady-state response there is not what the system does (any disturbance grows; the amplitudes are the particular solution only)"
+            ));
         }
         out.summary
             .insert("excitation".into(), json!(self.excitation));
@@ -177,12 +215,18 @@ impl super::Analysis for FrequencyResponse {
         ));
         if let Some(disk) = points.first() {
             for (s, rpm) in speeds_rpm.iter().enumerate() {
-                let pk: Vec<String> = peaks(&amax[s][0])
-                    .into_iter()
-                    .map(|i| format!("{:.2}", freqs_hz[i]))
+                let pk: Vec<String> = refined[s][0]
+                    .iter()
+                    .map(|k| {
+                        format!(
+                            "{} ({:.4e})",
+                            num(units::rad_s_to_hz(k.frequency)),
+                            k.amplitude
+                        )
+                    })
                     .collect();
                 out.report.push(format!(
-                    "{} rpm: {disk} peaks at {} Hz",
+                    "{} rpm: {disk} peaks (refined) at {} Hz (A_max / X0)",
                     num(*rpm),
                     if pk.is_empty() {
                         "(none)".to_string()

@@ -15,12 +15,14 @@
 //! row per harmonic and DOF or orbit coordinate, plus `amax_<point>` rows), `<name>_orbit.csv`
 //! (`t_s, x_<point>, y_<point>...` over the sampled period), `<name>.svg`/`.png` (the orbits).
 
+use super::campbell::{instability_warning, unstable_json};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
+use whirl_core::analysis::campbell::{instabilities, CampbellParams};
 use whirl_core::analysis::harmonic::{dot, ellipse_max_radius, steady_state, SteadyState};
 use whirl_core::{units, Error, Model, OrbitPoint, Result};
 
@@ -170,6 +172,15 @@ fn speed_rpm(model: &dyn Model) -> f64 {
     (units::rad_s_to_rpm(model.speed()) * 1e9).round() / 1e9
 }
 
+/// The config field a harmonic load comes from: the unbalance's speed or the excitation.
+fn source_field(source: &str) -> String {
+    if source == "unbalance" {
+        "model.speed_rpm".into()
+    } else {
+        source.into()
+    }
+}
+
 /// `(amplitude, phase)` with `qc cos + qs sin = amplitude sin(w t + phase)`.
 fn amp_phase(qc: f64, qs: f64) -> (f64, f64) {
     ((qc * qc + qs * qs).sqrt(), qc.atan2(qs))
@@ -211,8 +222,31 @@ impl super::Analysis for HarmonicResponse {
         let points = model.orbit_points();
         let dofs = model.dof_names().to_vec();
         let ndof = model.ndof();
-        let omegas: Vec<f64> = ss.solutions.iter().map(|s| s.omega).collect();
+        // The harmonics that move anything set the window (a load that underflowed to zero,
+        // as the unbalance at 1e-308 rpm, has none and no period to sample).
+        let moving: Vec<_> = ss
+            .solutions
+            .iter()
+            .filter(|s| s.qc.iter().chain(&s.qs).any(|v| *v != 0.0))
+            .collect();
+        let omegas: Vec<f64> = moving.iter().map(|s| s.omega).collect();
         let win = window(&omegas, self.window_periods);
+        if let Window::Period(t) | Window::Long(t) = win {
+            if !t.is_finite() {
+                let slow = moving
+                    .iter()
+                    .filter(|s| s.omega > 0.0)
+                    .min_by(|a, b| a.omega.total_cmp(&b.omega))
+                    .expect("a window has a slowest harmonic");
+                return Err(Error::invalid(
+                    source_field(&slow.source),
+                    format!(
+                        "its harmonic at {:e} Hz has a period of {t:e} s: too slow to sample the steady-state orbit",
+                        units::rad_s_to_hz(slow.omega)
+                    ),
+                ));
+            }
+        }
         let wmax = omegas.iter().copied().fold(0.0, f64::max);
         let (length, n) = match win {
             Window::Period(t) | Window::Long(t) => {
@@ -234,10 +268,35 @@ impl super::Analysis for HarmonicResponse {
             })
             .collect();
 
+        if let Some(p) = amax_pts.iter().position(|a| !a.is_finite()) {
+            return Err(Error::numerical(
+                "harmonic_response",
+                format!(
+                    "A_max of {} is {}: the steady state overflows",
+                    points[p].name, amax_pts[p]
+                ),
+            ));
+        }
+
         let mut out = AnalysisOutput {
             notes: ss.notes.clone(),
             ..Default::default()
         };
+        // The steady state of an unstable system is a particular solution only.
+        let unstable = match instabilities(model, &CampbellParams::default()) {
+            Ok(u) => u,
+            Err(e) => {
+                out.notes.push(format!("stability not checked ({e})"));
+                Vec::new()
+            }
+        };
+        out.summary
+            .insert("unstable".into(), json!(unstable_json(&unstable)));
+        if let Some(w) = instability_warning(&unstable, 1) {
+            out.warnings.push(format!(
+                "{w}: the steady-state harmonic response is not what the system does (any disturbance grows; these amplitudes are the particular solution only)"
+            ));
+        }
         if ss.solutions.is_empty() {
             out.notes
                 .push("no harmonic loads: no unbalance at this speed and no excitations".into());

@@ -56,6 +56,9 @@ pub struct AnalysisOutput {
     pub notes: Vec<String>,
     /// A few lines for the terminal.
     pub report: Vec<String>,
+    /// What makes the results mislead if read alone (an unstable linear system, a growing
+    /// motion): in `summary.json` (`warnings`), the report lines and on stderr.
+    pub warnings: Vec<String>,
 }
 
 impl AnalysisOutput {

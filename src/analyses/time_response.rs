@@ -111,6 +111,11 @@ impl super::Analysis for TimeResponse {
             r.verdict.describe(),
             r.poincare.rows()
         ));
+        if let whirl_core::signal::Verdict::Growing { rate_per_s, .. } = r.verdict {
+            out.warnings.push(format!(
+                "the motion grows (rate {rate_per_s:+.4e} 1/s): it is unstable, the spectra and the section show a transient, not a steady state"
+            ));
+        }
         let peaks = r.peaks_of("x");
         if !peaks.is_empty() {
             out.report.push(format!(

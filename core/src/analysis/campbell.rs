@@ -13,7 +13,12 @@
 //! backward circular parts `|U + i V|/2` and `|U - i V|/2` (for `Im lambda > 0`); the mode
 //! whirls forward when the forward part carries more of the motion. A degenerate pair (equal
 //! frequencies, e.g. at rest on isotropic bearings) has no whirl direction and is marked
-//! [`Whirl::None`].
+//! [`Whirl::None`]. Forward and backward are relative to the sense of spin: for a negative
+//! speed (clockwise spin about the shaft axis) a clockwise whirl is forward.
+//!
+//! Stability: any eigenvalue with `Re lambda > 1e-9 max |lambda|` (oscillatory or real) makes
+//! the linear system unstable at that speed; [`Campbell::unstable`] lists them (free motion
+//! grows as `exp(Re(lambda) t)`, so a steady-state response there is not what the system does).
 
 use super::small_eigen::eigenvalues_in_place;
 use crate::solver::lu::{lu_factor_in_place, lu_solve_in_place};
@@ -74,6 +79,17 @@ impl Default for CampbellParams {
     }
 }
 
+/// An eigenvalue with positive real part at one speed: the linear system is unstable there.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Instability {
+    /// Rotor speed, rad/s.
+    pub speed: f64,
+    /// `Re(lambda)` (1/s, > 0): free motion grows as `exp(Re(lambda) t)`.
+    pub real_part: f64,
+    /// `Im(lambda) / 2 pi` (Hz, >= 0; 0 for a real eigenvalue, a divergence).
+    pub frequency_hz: f64,
+}
+
 /// The Campbell diagram: modes at each speed, ascending in frequency.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Campbell {
@@ -81,6 +97,8 @@ pub struct Campbell {
     pub speeds: Vec<f64>,
     /// `modes[i]` at `speeds[i]`, ascending in frequency.
     pub modes: Vec<Vec<Mode>>,
+    /// Every eigenvalue with positive real part, by speed (empty when stable at every speed).
+    pub unstable: Vec<Instability>,
     /// What the analysis dropped from the model (time-varying terms, nonlinear forces).
     pub notes: Vec<String>,
 }
@@ -89,6 +107,18 @@ pub struct Campbell {
 /// dropped; nonlinear forces are linearised about q = 0 (their Jacobian there is added).
 pub fn modes(model: &dyn Model, params: &CampbellParams) -> Result<Vec<Mode>> {
     ModesWorkspace::new(model.ndof()).modes(model, params)
+}
+
+/// The eigenvalues of `model` at its own speed with positive real part (see the module doc;
+/// the model's time-invariant part, as [`campbell`] takes it), largest real part first.
+pub fn instabilities(model: &dyn Model, params: &CampbellParams) -> Result<Vec<Instability>> {
+    let mut ws = ModesWorkspace::new(model.ndof());
+    if model.is_time_invariant() {
+        ws.modes(model, params)?;
+    } else {
+        ws.modes(model.time_invariant_part().as_ref(), params)?;
+    }
+    Ok(ws.unstable(model.speed()))
 }
 
 /// Buffers of [`modes`] for one DOF count, set up once and reused across speeds.
@@ -139,6 +169,30 @@ impl ModesWorkspace {
         }
     }
 
+    /// The eigenvalues of the last [`ModesWorkspace::modes`] with positive real part (above
+    /// 1e-9 of the spectral radius; one of each conjugate pair), largest first.
+    fn unstable(&self, speed: f64) -> Vec<Instability> {
+        let radius = self
+            .wr
+            .iter()
+            .zip(&self.wi)
+            .map(|(r, i)| r.hypot(*i))
+            .fold(0.0, f64::max);
+        let mut out: Vec<Instability> = self
+            .wr
+            .iter()
+            .zip(&self.wi)
+            .filter(|(r, i)| **r > 1e-9 * radius && **i >= 0.0)
+            .map(|(r, i)| Instability {
+                speed,
+                real_part: *r,
+                frequency_hz: i / (2.0 * PI),
+            })
+            .collect();
+        out.sort_by(|a, b| b.real_part.total_cmp(&a.real_part));
+        out
+    }
+
     fn modes(&mut self, model: &dyn Model, params: &CampbellParams) -> Result<Vec<Mode>> {
         let n = self.n;
         let t = 0.0;
@@ -186,7 +240,13 @@ impl ModesWorkspace {
             }
         }
         if !self.bk.iter().chain(&self.bd).all(|v| v.is_finite()) {
-            return Err(singular());
+            return Err(Error::numerical(
+                "eigenvalues",
+                format!(
+                    "M^-1 K or M^-1 (C + G) is not finite at {:e} rad/s (the speed is too large for the gyroscopic terms, or the mass matrix is singular)",
+                    model.speed()
+                ),
+            ));
         }
         let n2 = 2 * n;
         self.a.fill(0.0);
@@ -204,6 +264,9 @@ impl ModesWorkspace {
             )
         })?;
         let pairs = model.whirl_pairs();
+        // Forward is the sense of spin: counter-clockwise in the pairs' planes for a positive
+        // speed, clockwise for a negative one.
+        let spin_sense = if model.speed() < 0.0 { -1.0 } else { 1.0 };
         let mut modes = Vec::with_capacity(n);
         for j in 0..n2 {
             let (re, im) = (self.wr[j], self.wi[j]);
@@ -230,7 +293,7 @@ impl ModesWorkspace {
                 bwd += b;
             }
             let ratio = if fwd + bwd > 0.0 {
-                (fwd - bwd) / (fwd + bwd)
+                spin_sense * (fwd - bwd) / (fwd + bwd)
             } else {
                 0.0
             };
@@ -391,17 +454,27 @@ pub fn campbell(model: &dyn Model, speeds: &[f64], params: &CampbellParams) -> R
         notes.push("nonlinear forces linearised about q = 0".into());
     }
     let n = base.ndof();
-    let modes = speeds
+    let per_speed = speeds
         .par_iter()
         .with_min_len(16)
         .map_init(
             || ModesWorkspace::new(n),
-            |ws, &w| ws.modes(base.at_speed(w).as_ref(), params),
+            |ws, &w| {
+                let modes = ws.modes(base.at_speed(w).as_ref(), params)?;
+                Ok((modes, ws.unstable(w)))
+            },
         )
         .collect::<Result<Vec<_>>>()?;
+    let mut modes = Vec::with_capacity(per_speed.len());
+    let mut unstable = Vec::new();
+    for (m, u) in per_speed {
+        modes.push(m);
+        unstable.extend(u);
+    }
     Ok(Campbell {
         speeds: speeds.to_vec(),
         modes,
+        unstable,
         notes,
     })
 }

@@ -77,6 +77,15 @@ impl LinearMatrices {
             x[i] = fc[i];
             x[n + i] = fs[i];
         }
+        if !a.iter().chain(x.iter()).all(|v| v.is_finite()) {
+            return Err(Error::numerical(
+                "harmonic response",
+                format!(
+                    "the dynamic stiffness or the load overflows at {:e} Hz (w^2 M, w (C + G) or the load is not finite: the frequency or the speed is too large)",
+                    omega / (2.0 * std::f64::consts::PI)
+                ),
+            ));
+        }
         if lu_factor_in_place(a, n2, piv).is_ok() {
             lu_solve_in_place(a, n2, piv, x);
         } else {
@@ -86,12 +95,21 @@ impl LinearMatrices {
             return Err(Error::numerical(
                 "harmonic response",
                 format!(
-                    "the dynamic stiffness is singular at {:.6} Hz (an undamped resonance)",
-                    omega / (2.0 * std::f64::consts::PI)
+                    "the dynamic stiffness is singular at {} Hz (an undamped resonance)",
+                    hz_text(omega / (2.0 * std::f64::consts::PI))
                 ),
             ));
         }
         Ok(x.split_at(n))
+    }
+}
+
+/// A frequency for a message: 6 decimals in the usual range, otherwise in exponent form.
+fn hz_text(f: f64) -> String {
+    if (1e-3..1e9).contains(&f.abs()) {
+        format!("{f:.6}")
+    } else {
+        format!("{f:e}")
     }
 }
 

@@ -11,7 +11,7 @@ pub mod poincare;
 pub mod spectrum;
 
 pub use peaks::{find_peaks, Peak, PeakParams};
-pub use poincare::{classify, poincare_times, Verdict, VerdictParams};
+pub use poincare::{classify, classify_section, poincare_times, Verdict, VerdictParams};
 pub use spectrum::{amplitude_spectrum, Spectrum};
 
 use serde::Serialize;

@@ -24,8 +24,8 @@ use super::{integrate, Observer, Sampler, Solver, SolverStats};
 use crate::analysis::harmonic::LinearMatrices;
 use crate::error::{require_finite, require_non_negative, require_positive};
 use crate::signal::{
-    amplitude_spectrum, classify, find_peaks, poincare_times, Peak, PeakParams, Table, Verdict,
-    VerdictParams,
+    amplitude_spectrum, classify_section, find_peaks, poincare_times, Peak, PeakParams, Table,
+    Verdict, VerdictParams,
 };
 use crate::{Error, Model, Result};
 use serde::{Deserialize, Serialize};
@@ -329,7 +329,8 @@ pub fn time_response(model: &dyn Model, params: &TimeResponseParams) -> Result<T
             }
         })
         .collect();
-    let verdict = classify(&section.states, &scale, &params.verdict);
+    let period = 2.0 * std::f64::consts::PI / model.speed().abs();
+    let verdict = classify_section(&section.states, period, &scale, &params.verdict);
     Ok(TimeResponse {
         history,
         spectrum,
