@@ -219,14 +219,14 @@ impl super::Analysis for FrequencyResponse {
                     .iter()
                     .map(|k| {
                         format!(
-                            "{} ({:.4e})",
-                            num(units::rad_s_to_hz(k.frequency)),
+                            "{:.4} Hz ({:.4e})",
+                            units::rad_s_to_hz(k.frequency),
                             k.amplitude
                         )
                     })
                     .collect();
                 out.report.push(format!(
-                    "{} rpm: {disk} peaks (refined) at {} Hz (A_max / X0)",
+                    "{} rpm: {disk} peaks (refined; A_max / X0) at {}",
                     num(*rpm),
                     if pk.is_empty() {
                         "(none)".to_string()
