@@ -285,3 +285,39 @@ fn negative_speeds_have_mirrored_critical_speeds() {
         assert!((n["frequency_hz"].as_f64().unwrap() - sp / 60.0).abs() < 1e-7);
     }
 }
+
+/// The frequency response of the unstable rotor lists the unstable eigenvalues per speed (the
+/// same as Campbell's at those speeds) and warns; the stable rotor's does not.
+#[test]
+fn an_unstable_frequency_response_warns() {
+    let analysis = r#"
+[[excitations]]
+type = "base_harmonic"
+motion = "translation_x"
+amplitude = 1.0e-4
+frequency_hz = 10.0
+
+[[analyses]]
+name = "fr"
+type = "frequency_response"
+excitation = 0
+frequency_hz = { start = 1.0, stop = 60.0, step = 0.5 }
+speeds_rpm = [500.0, 1000.0]
+
+[[analyses]]
+name = "campbell"
+type = "campbell"
+speeds_rpm = [500.0, 1000.0]
+"#;
+    let (out, s, _dir) = run(&(rotor("1000.0", CROSS_COUPLED) + analysis));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let a = &s["analyses"];
+    assert!(!a["fr"]["unstable"].as_array().unwrap().is_empty());
+    assert_eq!(a["fr"]["unstable"], a["campbell"]["unstable"]);
+    assert!(stderr.contains("warning: fr: the linear system is unstable at 2 of 2 speeds"));
+    let (out, s, _dir) = run(&(rotor("1000.0", LINEAR) + analysis));
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(s["analyses"]["fr"]["unstable"], Value::Array(vec![]));
+    assert!(out.stderr.is_empty());
+}

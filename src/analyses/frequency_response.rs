@@ -21,7 +21,6 @@ use crate::plot::{self, Figure, Legend, Panel, Series};
 use crate::progress::Progress;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
-use whirl_core::analysis::campbell::{instabilities, CampbellParams};
 use whirl_core::analysis::sweep::{frequency_response, refined_peaks, Peak};
 use whirl_core::error::require_positive;
 use whirl_core::{units, Error, Model, Result, Values};
@@ -115,22 +114,21 @@ impl super::Analysis for FrequencyResponse {
         // response (the grid maximum under-reads a lightly damped peak narrower than the step).
         let mut refined: Vec<Vec<Vec<Peak>>> = Vec::with_capacity(speeds_rpm.len());
         let mut unstable = Vec::new();
-        let mut unchecked = Vec::new();
-        let lti = model.time_invariant_part();
         for &rpm in &speeds_rpm {
-            let speed = units::rpm_to_rad_s(rpm);
-            let r = frequency_response(model, self.excitation, &freqs, &[speed])?;
+            let r =
+                frequency_response(model, self.excitation, &freqs, &[units::rpm_to_rad_s(rpm)])?;
             refined.push(
                 (0..r.points.len())
                     .map(|p| refined_peaks(model, self.excitation, &r, 0, p))
                     .collect::<Result<Vec<_>>>()?,
             );
-            match instabilities(lti.at_speed(speed).as_ref(), &CampbellParams::default()) {
-                Ok(u) => unstable.extend(u),
-                Err(e) => unchecked.push(format!("{} rpm ({e})", num(rpm))),
+            unstable.extend(r.unstable.iter().copied());
+            for n in &r.notes {
+                if !notes.contains(n) {
+                    notes.push(n.clone());
+                }
             }
             points = r.points;
-            notes = r.notes;
             x0 = r.amplitude;
             amax.extend(r.amax);
             bar.inc(1);
@@ -179,10 +177,6 @@ impl super::Analysis for FrequencyResponse {
         }
         out.summary
             .insert("unstable".into(), json!(unstable_json(&unstable)));
-        if !unchecked.is_empty() {
-            out.notes
-                .push(format!("stability not checked at {}", unchecked.join(", ")));
-        }
         if let Some(w) = instability_warning(&unstable, speeds_rpm.len()) {
             out.warnings.push(format!(
                 "{w}: the steady-state response there is not what the system does (any disturbance grows; the amplitudes are the particular solution only)"

@@ -22,7 +22,6 @@ use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
-use whirl_core::analysis::campbell::{instabilities, CampbellParams};
 use whirl_core::analysis::harmonic::{dot, ellipse_max_radius, steady_state, SteadyState};
 use whirl_core::{units, Error, Model, OrbitPoint, Result};
 
@@ -283,16 +282,9 @@ impl super::Analysis for HarmonicResponse {
             ..Default::default()
         };
         // The steady state of an unstable system is a particular solution only.
-        let unstable = match instabilities(model, &CampbellParams::default()) {
-            Ok(u) => u,
-            Err(e) => {
-                out.notes.push(format!("stability not checked ({e})"));
-                Vec::new()
-            }
-        };
         out.summary
-            .insert("unstable".into(), json!(unstable_json(&unstable)));
-        if let Some(w) = instability_warning(&unstable, 1) {
+            .insert("unstable".into(), json!(unstable_json(&ss.unstable)));
+        if let Some(w) = instability_warning(&ss.unstable, 1) {
             out.warnings.push(format!(
                 "{w}: the steady-state harmonic response is not what the system does (any disturbance grows; these amplitudes are the particular solution only)"
             ));

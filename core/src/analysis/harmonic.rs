@@ -147,6 +147,10 @@ pub struct HarmonicSolution {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SteadyState {
     pub solutions: Vec<HarmonicSolution>,
+    /// The eigenvalues with positive real part at the model's speed
+    /// ([`super::campbell::instabilities`]): when not empty the system is unstable and this
+    /// steady state is a particular solution only, not what the system does.
+    pub unstable: Vec<super::campbell::Instability>,
     /// What was dropped from the model (time-varying terms).
     pub notes: Vec<String>,
 }
@@ -183,10 +187,31 @@ pub fn steady_state(model: &dyn Model) -> Result<SteadyState> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
+    let mut notes: Vec<String> = note.into_iter().collect();
+    let unstable = stability(lin.as_ref(), &mut notes);
     Ok(SteadyState {
         solutions,
-        notes: note.into_iter().collect(),
+        unstable,
+        notes,
     })
+}
+
+/// The instabilities of `lin` at its speed; an eigen-solve that fails (a speed so large the
+/// matrices overflow) is noted, not an error: the response itself may still be computable.
+pub(crate) fn stability(
+    lin: &dyn Model,
+    notes: &mut Vec<String>,
+) -> Vec<super::campbell::Instability> {
+    match super::campbell::instabilities(lin, &Default::default()) {
+        Ok(u) => u,
+        Err(e) => {
+            notes.push(format!(
+                "stability not checked at {:e} rad/s ({e})",
+                lin.speed()
+            ));
+            Vec::new()
+        }
+    }
 }
 
 /// The largest radius `max_t sqrt(x^2 + y^2)` of the ellipse `x = xc cos + xs sin`,

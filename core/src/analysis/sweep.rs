@@ -25,6 +25,9 @@ pub struct FrequencyResponse {
     pub amplitude: f64,
     /// `amax[speed][point][frequency]`, divided by `amplitude`.
     pub amax: Vec<Vec<Vec<f64>>>,
+    /// The eigenvalues with positive real part at each speed (none when stable at every
+    /// speed): the steady state there is a particular solution only, not what the system does.
+    pub unstable: Vec<super::campbell::Instability>,
     pub notes: Vec<String>,
 }
 
@@ -175,6 +178,10 @@ pub fn frequency_response(
         })
         .collect::<Result<Vec<_>>>()?;
     let mut notes: Vec<String> = note.into_iter().collect();
+    let unstable = speeds
+        .iter()
+        .flat_map(|&w| super::harmonic::stability(lin.at_speed(w).as_ref(), &mut notes))
+        .collect();
     notes.push(
         "response at the excitation frequency only (first order in the base amplitude)".into(),
     );
@@ -184,6 +191,7 @@ pub fn frequency_response(
         points: points.iter().map(|p| p.name.clone()).collect(),
         amplitude,
         amax,
+        unstable,
         notes,
     })
 }
