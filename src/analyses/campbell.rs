@@ -325,7 +325,12 @@ pub fn figure(
         (r0 - 1.0, r0 + 1.0)
     });
     // Room above the highest mode for the legend.
-    panel.y_range = Some((0.0, (fmax * 1.3).max(r1 / 60.0 * 1.05).max(1.0)));
+    panel.y_range = Some((
+        0.0,
+        (fmax * 1.3)
+            .max(r0.abs().max(r1.abs()) / 60.0 * 1.05)
+            .max(1.0),
+    ));
     // Markers: at most ~40 per mode so dense speed grids stay readable.
     let every = speeds_rpm.len().div_ceil(40).max(1);
     let (mut fwd, mut bwd, mut none) = (Vec::new(), Vec::new(), Vec::new());
@@ -351,7 +356,13 @@ pub fn figure(
             }
         }
     }
-    let one_x = vec![(r0.min(0.0), r0.min(0.0) / 60.0), (r1, r1 / 60.0)];
+    // The 1x line f = |rpm| / 60 (a V through 0 when the speeds change sign).
+    let mut xs = vec![r0.min(0.0)];
+    if r0 < 0.0 && r1 > 0.0 {
+        xs.push(0.0);
+    }
+    xs.push(r1);
+    let one_x: Vec<(f64, f64)> = xs.iter().map(|r| (*r, r.abs() / 60.0)).collect();
     panel.series.push(
         Series::line(
             Some("1x (synchronous)".to_string()),
