@@ -9,7 +9,8 @@
 //! { "whirl_version": "...", "config": "...", "model": "...", "excitations": ["..."],
 //!   "files": ["<name>.csv", ...],
 //!   "analyses": { "<name>": { "type": "campbell", "wall_time_s": 0.01, "complete": true,
-//!                             "files": ["<name>.csv", ...], "notes": [...], ... } } }
+//!                             "files": ["<name>.csv", ...], "notes": [...],
+//!                             "warnings": [...], ... } } }
 //! ```
 //!
 //! where `...` are the analysis' own figures (critical speeds, peaks, amplitudes); an
@@ -33,6 +34,8 @@ pub struct RunReport {
     pub written: Vec<PathBuf>,
     /// One line per incomplete analysis: `analyses[0] ("fold"): <why>`.
     pub incomplete: Vec<String>,
+    /// The analyses' warnings, each `<name>: <warning>` (the CLI prints them on stderr).
+    pub warnings: Vec<String>,
 }
 
 /// Checks what analysis `i` produced before anything is written: only the files it declared
@@ -117,6 +120,7 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
             json!(out.files.iter().map(|f| f.name.clone()).collect::<Vec<_>>()),
         );
         entry.insert("notes".into(), json!(out.notes));
+        entry.insert("warnings".into(), json!(out.warnings));
         for (k, v) in out.summary {
             entry.insert(k, v);
         }
@@ -141,6 +145,12 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
         report
             .lines
             .extend(out.notes.iter().map(|l| format!("  note: {l}")));
+        report
+            .lines
+            .extend(out.warnings.iter().map(|l| format!("  warning: {l}")));
+        report
+            .warnings
+            .extend(out.warnings.iter().map(|l| format!("{}: {l}", a.name())));
         report.files.extend(out.files);
     }
     let summary = json!({

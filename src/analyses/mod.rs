@@ -63,6 +63,9 @@ pub struct AnalysisOutput {
     /// `None`. The files are still written; `summary.json` says `"complete": false` and the CLI
     /// exits with its own code unless `--allow-incomplete` is given.
     pub incomplete: Option<String>,
+    /// What makes the results mislead if read alone (an unstable linear system, a growing
+    /// motion): in `summary.json` (`warnings`), the report lines and on stderr.
+    pub warnings: Vec<String>,
 }
 
 impl AnalysisOutput {

@@ -77,6 +77,15 @@ impl LinearMatrices {
             x[i] = fc[i];
             x[n + i] = fs[i];
         }
+        if !a.iter().chain(x.iter()).all(|v| v.is_finite()) {
+            return Err(Error::numerical(
+                "harmonic response",
+                format!(
+                    "the dynamic stiffness or the load overflows at {:e} Hz (w^2 M, w (C + G) or the load is not finite: the frequency or the speed is too large)",
+                    omega / (2.0 * std::f64::consts::PI)
+                ),
+            ));
+        }
         if lu_factor_in_place(a, n2, piv).is_ok() {
             lu_solve_in_place(a, n2, piv, x);
         } else {
@@ -86,12 +95,21 @@ impl LinearMatrices {
             return Err(Error::numerical(
                 "harmonic response",
                 format!(
-                    "the dynamic stiffness is singular at {:.6} Hz (an undamped resonance)",
-                    omega / (2.0 * std::f64::consts::PI)
+                    "the dynamic stiffness is singular at {} Hz (an undamped resonance)",
+                    hz_text(omega / (2.0 * std::f64::consts::PI))
                 ),
             ));
         }
         Ok(x.split_at(n))
+    }
+}
+
+/// A frequency for a message: 6 decimals in the usual range, otherwise in exponent form.
+fn hz_text(f: f64) -> String {
+    if (1e-3..1e9).contains(&f.abs()) {
+        format!("{f:.6}")
+    } else {
+        format!("{f:e}")
     }
 }
 
@@ -129,6 +147,10 @@ pub struct HarmonicSolution {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SteadyState {
     pub solutions: Vec<HarmonicSolution>,
+    /// The eigenvalues with positive real part at the model's speed
+    /// ([`super::campbell::instabilities`]): when not empty the system is unstable and this
+    /// steady state is a particular solution only, not what the system does.
+    pub unstable: Vec<super::campbell::Instability>,
     /// What was dropped from the model (time-varying terms).
     pub notes: Vec<String>,
 }
@@ -165,10 +187,31 @@ pub fn steady_state(model: &dyn Model) -> Result<SteadyState> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
+    let mut notes: Vec<String> = note.into_iter().collect();
+    let unstable = stability(lin.as_ref(), &mut notes);
     Ok(SteadyState {
         solutions,
-        notes: note.into_iter().collect(),
+        unstable,
+        notes,
     })
+}
+
+/// The instabilities of `lin` at its speed; an eigen-solve that fails (a speed so large the
+/// matrices overflow) is noted, not an error: the response itself may still be computable.
+pub(crate) fn stability(
+    lin: &dyn Model,
+    notes: &mut Vec<String>,
+) -> Vec<super::campbell::Instability> {
+    match super::campbell::instabilities(lin, &Default::default()) {
+        Ok(u) => u,
+        Err(e) => {
+            notes.push(format!(
+                "stability not checked at {:e} rad/s ({e})",
+                lin.speed()
+            ));
+            Vec::new()
+        }
+    }
 }
 
 /// The largest radius `max_t sqrt(x^2 + y^2)` of the ellipse `x = xc cos + xs sin`,

@@ -25,8 +25,8 @@ use crate::analysis::harmonic::LinearMatrices;
 use crate::budget::{grid_points, Budget, CSV_BYTES_PER_NUMBER};
 use crate::error::{require_finite, require_non_negative, require_positive};
 use crate::signal::{
-    amplitude_spectrum, classify, find_peaks, poincare_times, Peak, PeakParams, Table, Verdict,
-    VerdictParams,
+    amplitude_spectrum, classify_section, find_peaks, poincare_times, Peak, PeakParams, Table,
+    Verdict, VerdictParams,
 };
 use crate::{Error, Model, Result};
 use serde::{Deserialize, Serialize};
@@ -369,7 +369,8 @@ pub fn time_response_within(
             }
         })
         .collect();
-    let verdict = classify(&section.states, &scale, &params.verdict);
+    let period = 2.0 * std::f64::consts::PI / model.speed().abs();
+    let verdict = classify_section(&section.states, period, &scale, &params.verdict);
     Ok(TimeResponse {
         history,
         spectrum,
