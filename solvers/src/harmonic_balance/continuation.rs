@@ -843,48 +843,43 @@ pub fn continue_branch(
                 y: scaled(&xc, lc),
                 t: t_new.clone(),
             };
-            let fold = match refine_fold(tr, &mut w, a, b, sx, sl, params, newton) {
-                Ok((xf, lf, omega, tl, refined)) => {
-                    if !refined {
+            let (fold_x, parameter, fundamental, tangent_parameter, refined) =
+                match refine_fold(tr, &mut w, a, b, sx, sl, params, newton) {
+                    Ok((xf, lf, omega, tl, refined)) => {
+                        if !refined {
+                            branch.notes.push(format!(
+                                "the turning point near {} = {:.6} was refined only to a tangent \
+                                 parameter component {tl:.1e}",
+                                tr.family.describe(),
+                                to_user(lf)
+                            ));
+                        }
+                        (xf, lf, omega, tl, refined)
+                    }
+                    Err(e) => {
+                        // The nearer computed point stands in.
+                        let (xf, lf, omega, tl) = if t[nd].abs() < t_new[nd].abs() {
+                            let p = branch.points.last().expect("the start point is there");
+                            (p.x.clone(), lambda, p.fundamental, t[nd])
+                        } else {
+                            (xc.clone(), lc, c.omega, t_new[nd])
+                        };
                         branch.notes.push(format!(
-                            "the turning point near {} = {:.6} was refined only to a tangent \
-                             parameter component {tl:.1e}",
+                            "the turning point near {} = {:.6} could not be refined ({e}): the \
+                             nearest computed point stands in",
                             tr.family.describe(),
                             to_user(lf)
                         ));
+                        (xf, lf, omega, tl, false)
                     }
-                    Fold {
-                        index,
-                        parameter: lf,
-                        fundamental: omega,
-                        x: xf,
-                        tangent_parameter: tl,
-                        refined,
-                    }
-                }
-                Err(e) => {
-                    // The nearer computed point stands in.
-                    let (xf, lf, omega, tl) = if t[nd].abs() < t_new[nd].abs() {
-                        let p = branch.points.last().expect("the start point is there");
-                        (p.x.clone(), lambda, p.fundamental, t[nd])
-                    } else {
-                        (xc.clone(), lc, c.omega, t_new[nd])
-                    };
-                    branch.notes.push(format!(
-                        "the turning point near {} = {:.6} could not be refined ({e}): the \
-                         nearest computed point stands in",
-                        tr.family.describe(),
-                        to_user(lf)
-                    ));
-                    Fold {
-                        index,
-                        parameter: lf,
-                        fundamental: omega,
-                        x: xf,
-                        tangent_parameter: tl,
-                        refined: false,
-                    }
-                }
+                };
+            let fold = Fold {
+                index,
+                parameter,
+                fundamental,
+                x: fold_x,
+                tangent_parameter,
+                refined,
             };
             branch.folds.push(fold);
         }
