@@ -846,10 +846,8 @@ fn long_config() -> String {
     t
 }
 
-/// SIGTERM while the analyses compute: exit 143, one line, the previous run untouched.
-#[cfg(target_os = "linux")]
-#[test]
-fn sigterm_during_the_run_leaves_the_previous_output() {
+/// A temporary directory with a committed run (a Campbell diagram named `orbit`) in `out/`.
+fn previous_run() -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().expect("temp dir");
     let out_dir = dir.path().join("out");
     std::fs::write(
@@ -863,13 +861,26 @@ fn sigterm_during_the_run_leaves_the_previous_output() {
             .code(),
         Some(0)
     );
-    let before: Vec<(String, Vec<u8>)> = files_in(&out_dir)
+    (dir, out_dir)
+}
+
+/// Every file in `dir` with its bytes.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    files_in(dir)
         .into_iter()
         .map(|f| {
-            let b = std::fs::read(out_dir.join(&f)).expect("read");
+            let b = std::fs::read(dir.join(&f)).expect("read");
             (f, b)
         })
-        .collect();
+        .collect()
+}
+
+/// SIGTERM while the analyses compute: exit 143, one line, the previous run untouched.
+#[cfg(target_os = "linux")]
+#[test]
+fn sigterm_during_the_run_leaves_the_previous_output() {
+    let (dir, out_dir) = previous_run();
+    let before = snapshot(&out_dir);
     std::fs::write(dir.path().join("c.toml"), long_config()).expect("write");
     let mut child = Command::new(BIN)
         .args(["run", "c.toml", "--out", "out"])
@@ -894,13 +905,7 @@ fn sigterm_during_the_run_leaves_the_previous_output() {
         stderr,
         "error: interrupted by SIGTERM: nothing was being written\n"
     );
-    let after: Vec<(String, Vec<u8>)> = files_in(&out_dir)
-        .into_iter()
-        .map(|f| {
-            let b = std::fs::read(out_dir.join(&f)).expect("read");
-            (f, b)
-        })
-        .collect();
+    let after = snapshot(&out_dir);
     assert_eq!(after, before, "the previous run, byte for byte");
 }
 
@@ -909,19 +914,7 @@ fn sigterm_during_the_run_leaves_the_previous_output() {
 #[cfg(target_os = "linux")]
 #[test]
 fn sigterm_during_the_write_removes_the_uncommitted_files() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let out_dir = dir.path().join("out");
-    std::fs::write(
-        dir.path().join("old.toml"),
-        with_analyses(&[("orbit", CAMPBELL)]),
-    )
-    .expect("write");
-    assert_eq!(
-        whirl(dir.path(), &["run", "old.toml", "--out", "out"])
-            .status
-            .code(),
-        Some(0)
-    );
+    let (dir, out_dir) = previous_run();
     let old_summary = std::fs::read(out_dir.join("summary.json")).expect("old summary");
     std::fs::write(dir.path().join("c.toml"), long_config()).expect("write");
     let mut child = Command::new(BIN)
