@@ -27,7 +27,8 @@
 //!   statistics (dop853.f stops there; whirl goes on and says so).
 //!
 //! Errors: step size underflow (`0.1 |h| <= |t| eps` or `h < h_min`), more than `max_steps`
-//! steps, a non-finite error estimate; each names the time reached.
+//! steps (counted by the driver for every solver), a non-finite error estimate; each names the
+//! time reached.
 //!
 //! Config: `solver = { type = "dop853", rtol = 1.0e-9, atol = 1.0e-12 }` (all fields optional).
 
@@ -426,12 +427,8 @@ impl<V: StateBuf> Dop853Stepper<V> {
 
 impl<V: StateBuf> Stepper for Dop853Stepper<V> {
     fn step(&mut self, pb: &mut Problem<'_>) -> Result<Step> {
-        if self.n_step >= self.p.max_steps {
-            return Err(self.fail(format!(
-                "more than max_steps = {} steps needed",
-                self.p.max_steps
-            )));
-        }
+        // max_steps (Hairer's NMAX) is enforced by the driver, `whirl_core::solver::integrate`,
+        // which counts accepted and rejected steps as dopri5.f/dop853.f do.
         if 0.1 * self.h.abs() <= self.t.abs() * UROUND || self.h < self.p.h_min {
             return Err(self.fail(format!("step size too small, h = {:e} s", self.h)));
         }

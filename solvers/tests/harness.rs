@@ -746,6 +746,31 @@ fn the_driver_stops_every_solver_at_max_steps() {
         max_steps: 1000,
     };
     assert!(integrate(&s, &m, 0.0, &[1.0, 0.0], 1.0, &mut []).is_ok());
+    // The adaptive solvers have no count of their own (the driver's is Hairer's NMAX): 5 steps
+    // do not reach t = 100 s at rtol 1e-9; the error names the time reached, before t_end.
+    let adaptive: [(Box<dyn Solver>, &str); 2] = [
+        (
+            Box::new(Dopri5Params {
+                max_steps: 5,
+                ..Default::default()
+            }),
+            "dopri5",
+        ),
+        (
+            Box::new(Dop853Params {
+                max_steps: 5,
+                ..Default::default()
+            }),
+            "dop853",
+        ),
+    ];
+    for (s, solver) in adaptive {
+        let (name, t, msg) =
+            solver_err(integrate(s.as_ref(), &m, 0.0, &[1.0, 0.0], 100.0, &mut []).unwrap_err());
+        assert_eq!(name, solver);
+        assert!(t > 0.0 && t < 100.0, "{solver}: {t}");
+        assert!(msg.contains("reached max_steps = 5"), "{solver}: {msg}");
+    }
 }
 
 #[test]
