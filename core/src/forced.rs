@@ -12,7 +12,9 @@
 //! passes through (a rotor stays a rotor, [`Rotor::at_spin_speed`] keeps the forces); the force
 //! excitations add their own named parameters, `excitations[i].amplitude` and the like.
 
-use crate::model::{unknown_parameter, LoadList, OutputPoint, Parameter, Rotor, WhirlPair};
+use crate::model::{
+    unknown_parameter, LoadList, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
+};
 use crate::{excitation_field, Error, Excitation, ForceTarget, HarmonicLoad, Model, Result};
 use faer::MatMut;
 
@@ -186,6 +188,9 @@ impl Model for Forced {
     fn time_varying_note(&self) -> Option<String> {
         self.inner.time_varying_note()
     }
+    fn nonlinear_dofs(&self) -> Vec<usize> {
+        self.inner.nonlinear_dofs()
+    }
     fn is_linear(&self) -> bool {
         self.inner.is_linear()
     }
@@ -307,5 +312,21 @@ impl Rotor for Forced {
         self.inner
             .rotor()
             .map_or(self.inner.speed() * t, |r| r.spin_angle(t))
+    }
+    fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
+        match self.inner.rotor() {
+            Some(r) => r.unbalance_load_into(speed, fc, fs),
+            None => {
+                fc.fill(0.0);
+                fs.fill(0.0);
+                false
+            }
+        }
+    }
+    fn shaft_line(&self) -> Vec<ShaftStation> {
+        self.inner
+            .rotor()
+            .map(|r| r.shaft_line())
+            .unwrap_or_default()
     }
 }

@@ -44,7 +44,7 @@ pub use excitation::{
 };
 pub use model::{
     build_model, reported_points, require_rotor, HarmonicLoad, LoadList, Model, ModelConfig,
-    OutputPoint, Parameter, Rotor, WhirlPair,
+    OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
 };
 pub use range::{Range, Values};
 pub use solver::{Solver, SolverStats};

@@ -152,6 +152,38 @@ pub trait Rotor {
     fn spin_angle(&self, t: f64) -> f64 {
         self.spin_speed() * t
     }
+    /// The unbalance load at spin speed `speed` (rad/s), whatever speed the model is built
+    /// for: `F(t) = fc cos(|speed| t) + fs sin(|speed| t)` written into `fc` and `fs` (length
+    /// ndof, overwritten), the spin angle 0 along +x at t = 0 ([`Rotor::spin_angle`]). It grows
+    /// as speed^2 (an unbalance `m e` at angle `a` gives `m e speed^2 (cos(speed t + a),
+    /// sin(speed t + a))` on the x, y DOFs of its plane). `false` (and zeros) when the rotor
+    /// has no unbalance. The unbalance-response analysis sweeps speed with it, without
+    /// rebuilding the loads. Default: no unbalance.
+    fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
+        let _ = speed;
+        fc.fill(0.0);
+        fs.fill(0.0);
+        false
+    }
+    /// The shaft line, for mode shapes and deflected shapes along the rotor: stations in
+    /// axial order, each its axial position and the DOFs of its lateral motion (FE nodes).
+    /// Default: none (a rigid rotor reports its output points instead).
+    fn shaft_line(&self) -> Vec<ShaftStation> {
+        Vec::new()
+    }
+}
+
+/// A station of the shaft line ([`Rotor::shaft_line`]): a node of an FE rotor.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShaftStation {
+    /// Axial position from the rotor's left end (m).
+    pub z: f64,
+    /// DOF index of the lateral displacement x.
+    pub x: usize,
+    /// DOF index of the lateral displacement y.
+    pub y: usize,
+    /// DOF indices of the rotations theta_x, theta_y, when the station has them.
+    pub tilt: Option<(usize, usize)>,
 }
 
 /// A pair of DOFs that whirl in a plane: forward whirl is rotation from `u` towards `v_sign * v`
@@ -212,6 +244,16 @@ pub trait Model: Send + Sync + Debug {
     /// True when `f_nl` is identically zero.
     fn is_linear(&self) -> bool {
         true
+    }
+    /// The DOFs `f_nl` depends on and acts on, ascending (the DOFs of the nonlinear bearings'
+    /// stations): a modal reduction keeps them as physical coordinates (Craig-Bampton
+    /// boundary). Default: every DOF for a nonlinear model, none for a linear one.
+    fn nonlinear_dofs(&self) -> Vec<usize> {
+        if self.is_linear() {
+            Vec::new()
+        } else {
+            (0..self.ndof()).collect()
+        }
     }
     /// The nonlinear force f_nl(q, q', t) into `out` (it stands on the left-hand side).
     fn nonlinear_force(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {

@@ -673,9 +673,7 @@ impl Model for RigidRotor {
         let mut out = LoadList::new(loads, NDOF);
         if om != 0.0 && (ea != 0.0 || eb != 0.0) {
             let l = out.push("unbalance", 1, om.abs());
-            let f = m * om * om;
-            l.fc[..2].copy_from_slice(&[f * ea, f * eb]);
-            l.fs[..2].copy_from_slice(&[-f * eb * om.signum(), f * ea * om.signum()]);
+            self.unbalance_load_into(om, &mut l.fc, &mut l.fs);
         }
         if self.gravity.iter().any(|g| *g != 0.0) {
             let g = self.gravity;
@@ -828,6 +826,22 @@ impl Rotor for RigidRotor {
         r.speed = speed;
         r.assemble();
         Box::new(r)
+    }
+
+    /// `m Omega^2 (ea cos(Omega t) - eb sin(Omega t), ea sin(Omega t) + eb cos(Omega t))` on
+    /// x, y: the centre of mass at `(ea, eb)` in the body axes turning with the spin angle
+    /// (paper Eq. 32-33; spec 3).
+    fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
+        fc.fill(0.0);
+        fs.fill(0.0);
+        let [ea, eb] = self.eccentricity;
+        if ea == 0.0 && eb == 0.0 {
+            return false;
+        }
+        let f = self.mass * speed * speed;
+        fc[..2].copy_from_slice(&[f * ea, f * eb]);
+        fs[..2].copy_from_slice(&[-f * eb * speed.signum(), f * ea * speed.signum()]);
+        true
     }
 
     fn whirl_pairs(&self) -> Vec<WhirlPair> {
@@ -1212,6 +1226,27 @@ mod tests {
                 .map(|l| l.fc[i] * (l.omega * t).cos() + l.fs[i] * (l.omega * t).sin())
                 .sum();
             assert!((h - f[i]).abs() < 1e-9 * 5670.0 * om * om * 1e-4, "dof {i}");
+        }
+        // The rotor capability's unbalance at another speed (and the reverse spin) is the
+        // forcing of the same rotor rebuilt at that speed.
+        for speed in [0.5 * om, -0.7 * om] {
+            let (mut fc, mut fs) = ([0.0; NDOF], [0.0; NDOF]);
+            assert!(r
+                .rotor()
+                .unwrap()
+                .unbalance_load_into(speed, &mut fc, &mut fs));
+            let moved = r.at_speed(speed);
+            for t in [0.0, 0.0123, 0.05] {
+                moved.forcing(t, &mut f);
+                let w = speed.abs() * t;
+                for i in 0..NDOF {
+                    let h = fc[i] * w.cos() + fs[i] * w.sin();
+                    assert!(
+                        (h - f[i]).abs() < 1e-9 * 5670.0 * om * om * 1e-4,
+                        "dof {i} at {speed}"
+                    );
+                }
+            }
         }
     }
 
