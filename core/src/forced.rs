@@ -13,7 +13,8 @@
 //! excitations add their own named parameters, `excitations[i].amplitude` and the like.
 
 use crate::model::{
-    unknown_parameter, LoadList, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
+    unknown_parameter, BearingStiffness, LoadList, OutputPoint, Parameter, Rotor, ShaftStation,
+    WhirlPair,
 };
 use crate::{excitation_field, Error, Excitation, ForceTarget, HarmonicLoad, Model, Result};
 use faer::MatMut;
@@ -328,5 +329,15 @@ impl Rotor for Forced {
             .rotor()
             .map(|r| r.shaft_line())
             .unwrap_or_default()
+    }
+    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+        self.inner
+            .rotor()
+            .map(|r| r.bearing_stiffnesses())
+            .unwrap_or_default()
+    }
+    fn with_isotropic_bearings(&self, k: f64) -> Option<Box<dyn Model>> {
+        let inner = self.inner.rotor()?.with_isotropic_bearings(k)?;
+        Some(self.with_inner(inner))
     }
 }

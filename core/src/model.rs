@@ -171,6 +171,28 @@ pub trait Rotor {
     fn shaft_line(&self) -> Vec<ShaftStation> {
         Vec::new()
     }
+    /// The bearings' direct stiffnesses at the model's speed (N/m), for the undamped critical
+    /// speed map's bearing lines. Default: none.
+    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+        Vec::new()
+    }
+    /// The same rotor with every bearing replaced by an isotropic, undamped linear spring of
+    /// stiffness `k` (N/m) in x and y, nothing else changed (the undamped critical speed map).
+    /// `None` when the rotor cannot (the default).
+    fn with_isotropic_bearings(&self, k: f64) -> Option<Box<dyn Model>> {
+        let _ = k;
+        None
+    }
+}
+
+/// A bearing's direct stiffnesses ([`Rotor::bearing_stiffnesses`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BearingStiffness {
+    pub name: String,
+    /// N/m.
+    pub k_xx: f64,
+    /// N/m.
+    pub k_yy: f64,
 }
 
 /// A station of the shaft line ([`Rotor::shaft_line`]): a node of an FE rotor.
