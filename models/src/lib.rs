@@ -11,6 +11,7 @@
 
 pub mod bearing;
 pub mod excitation;
+pub mod fe_rotor;
 pub mod rigid_rotor;
 
 pub use bearing::{Coefficients, Cubic, Linear};
