@@ -35,6 +35,7 @@
 //! the cubic shape functions) and evaluates loads and matrices without allocating.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use whirl_core::error::require_finite;
 use whirl_core::{
     excitation_field, BaseMotion, DenseMut, Error, Excitation, HarmonicMotion, LoadList, Parameter,
@@ -132,10 +133,10 @@ struct Shape {
     r: [f64; 2],
 }
 
-/// The precomputed integrals and the attached base excitations (see the module doc).
-#[derive(Debug, Clone)]
-pub struct BaseMotionTerms {
-    ndof: usize,
+/// The integrals over the rotor's mass, computed once and shared by the copies of a model at
+/// other speeds.
+#[derive(Debug)]
+struct Integrals {
     /// `ra[k][i] = (int rho A N_i ds)[k]`: load per unit base acceleration along i.
     ra: Vec<[f64; 3]>,
     /// `rc[k][i][j] = (int rho A N_i r0_j ds)[k]`.
@@ -148,6 +149,13 @@ pub struct BaseMotionTerms {
     /// The mass, rotary and gyroscopic (per unit speed) matrices these integrals imply, as
     /// `(k, l, m_t, m_r, g)` (for checks against the model's own matrices).
     check: Vec<(usize, usize, f64, f64, f64)>,
+}
+
+/// The precomputed integrals and the attached base excitations (see the module doc).
+#[derive(Debug, Clone)]
+pub struct BaseMotionTerms {
+    ndof: usize,
+    int: Arc<Integrals>,
     excitations: Vec<Box<dyn Excitation>>,
     /// False once [`BaseMotionTerms::drop_time_varying`] has dropped D_b, K_b.
     time_varying_terms: bool,
@@ -357,8 +365,7 @@ impl BaseMotionTerms {
                 }
             }
         });
-        let mut terms = BaseMotionTerms {
-            ndof: n,
+        let int = Integrals {
             ra,
             rc,
             rr,
@@ -374,6 +381,10 @@ impl BaseMotionTerms {
                 .into_iter()
                 .map(|((k, l), c)| (k, l, c[0], c[1], c[2]))
                 .collect(),
+        };
+        let mut terms = BaseMotionTerms {
+            ndof: n,
+            int: Arc::new(int),
             excitations: excitations.to_vec(),
             time_varying_terms: true,
             has_rotation: false,
@@ -450,11 +461,11 @@ impl BaseMotionTerms {
             }
         }
         for (k, o) in out.iter_mut().enumerate().take(self.ndof) {
-            let ra = &self.ra[k];
+            let ra = &self.int.ra[k];
             let mut f = ra[0] * ab[0] + ra[1] * ab[1] + ra[2] * ab[2];
-            f += contract(&s, &self.rc[k]);
-            f += self.rr[k][0] * a[0] + self.rr[k][1] * a[1];
-            f += speed * (self.rp[k][0] * w[1] - self.rp[k][1] * w[0]);
+            f += contract(&s, &self.int.rc[k]);
+            f += self.int.rr[k][0] * a[0] + self.int.rr[k][1] * a[1];
+            f += speed * (self.int.rp[k][0] * w[1] - self.int.rp[k][1] * w[0]);
             *o -= f;
         }
     }
@@ -466,7 +477,7 @@ impl BaseMotionTerms {
             return;
         }
         let w = cross_matrix(&self.base(t, speed).angular_velocity);
-        for (k, l, m) in &self.pairs {
+        for (k, l, m) in &self.int.pairs {
             out.add_at(*k, *l, 2.0 * contract(&w, m));
         }
     }
@@ -484,7 +495,7 @@ impl BaseMotionTerms {
                 s[i][j] += ww[i][j];
             }
         }
-        for (k, l, m) in &self.pairs {
+        for (k, l, m) in &self.int.pairs {
             out.add_at(*k, *l, contract(&s, m));
         }
     }
@@ -527,8 +538,8 @@ impl BaseMotionTerms {
         if i < 3 {
             // F = -int rho A N_i a_b = w^2 u int rho A N_i (paper Eq. 42-43 for x).
             for k in 0..self.ndof {
-                l.fc[k] = w * w * uc * self.ra[k][i];
-                l.fs[k] = w * w * us * self.ra[k][i];
+                l.fc[k] = w * w * uc * self.int.ra[k][i];
+                l.fs[k] = w * w * us * self.int.ra[k][i];
             }
             return;
         }
@@ -541,14 +552,14 @@ impl BaseMotionTerms {
         let ex = cross_matrix(&e);
         for k in 0..self.ndof {
             // Per unit angular acceleration: [e]x r0 and the rotary inertia.
-            let mut fa = contract(&ex, &self.rc[k]);
+            let mut fa = contract(&ex, &self.int.rc[k]);
             if d < 2 {
-                fa += self.rr[k][d];
+                fa += self.int.rr[k][d];
             }
             // Per unit angular velocity: Omega int rho I_p N_r^T (w_y, -w_x).
             let fv = match d {
-                0 => -speed * self.rp[k][1],
-                1 => speed * self.rp[k][0],
+                0 => -speed * self.int.rp[k][1],
+                1 => speed * self.int.rp[k][0],
                 _ => 0.0,
             };
             l.fc[k] = -(acc_c * fa + vel_c * fv);
@@ -558,7 +569,7 @@ impl BaseMotionTerms {
         // cos^2 = (1 + cos(2 w t + 2 p)) / 2.
         let big_w = h.amplitude * w;
         let v = |k: usize| {
-            let r = &self.rc[k];
+            let r = &self.int.rc[k];
             r[d][d] - (r[0][0] + r[1][1] + r[2][2])
         };
         if big_w != 0.0 && (0..self.ndof).any(|k| v(k) != 0.0) {
@@ -626,7 +637,7 @@ impl BaseMotionTerms {
         mr: &mut impl DenseMut,
         g: &mut impl DenseMut,
     ) {
-        for (k, l, t, r, p) in &self.check {
+        for (k, l, t, r, p) in &self.int.check {
             mt.add_at(*k, *l, *t);
             mr.add_at(*k, *l, *r);
             g.add_at(*k, *l, *p);
@@ -636,7 +647,7 @@ impl BaseMotionTerms {
     /// The rigid-body load per unit base acceleration, `int rho A N_i ds` (+ lumped masses) on
     /// each DOF, for base translation direction `i` (0, 1, 2): `M T_i` of the module doc.
     pub fn translation_influence(&self, i: usize) -> Vec<f64> {
-        self.ra.iter().map(|r| r[i]).collect()
+        self.int.ra.iter().map(|r| r[i]).collect()
     }
 }
 
@@ -982,7 +993,7 @@ mod tests {
         }
         let mut e = [0.0; 3];
         e[d - 3] = 1.0;
-        -contract(&cross_squared(&e), &terms.rc[k])
+        -contract(&cross_squared(&e), &terms.int.rc[k])
     }
 
     /// D_b is skew (a gyroscopic-like Coriolis term) and K_b for a pure angular velocity is
