@@ -4,7 +4,7 @@
 //! `FILE:LINE:COLUMN: <table>: <message>` (the table is the dotted config path the error falls
 //! in, e.g. `model.bearings[1]`), so a misspelt or missing field is found at once; a plugin
 //! `type` nobody registered names the registered ones and how a plugin crate is linked
-//! (`model.type: unknown type "jeffcott"; registered models: rigid_rotor. ...`). Physical
+//! (`model.type: unknown type "jeffcott"; registered models: fe_rotor, rigid_rotor. ...`). Physical
 //! validation is the plugins' own (`ModelConfig::build`, `Analysis::validate`); their errors
 //! name the field (`model.mass: must be a finite number > 0, got -1`).
 

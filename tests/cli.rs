@@ -341,7 +341,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
     let cases = [
         (
             replace("type = \"rigid_rotor\"", "type = \"jeffcott\""),
-            unknown_type("3:8", "model.type", "jeffcott", "models", "rigid_rotor"),
+            unknown_type("3:8", "model.type", "jeffcott", "models", "fe_rotor, rigid_rotor"),
         ),
         (
             replace("type = \"frequency_response\"", "type = \"sweep\""),

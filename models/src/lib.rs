@@ -4,6 +4,8 @@
 //!
 //! - [`rigid_rotor`]: the rigid rotor on a moving base (El-Saeidy & Sticher 2010; spec sections
 //!   1-3), `type = "rigid_rotor"`;
+//! - [`fe_rotor`]: the flexible rotor, Timoshenko shaft elements with disks, bearings and probes
+//!   at nodes, `type = "fe_rotor"`;
 //! - [`bearing`]: bearing laws, `law = { type = "linear" | "cubic", ... }`;
 //! - [`excitation`]: excitations, `[[excitations]] type = "base_harmonic" | "harmonic_force"`.
 //!
@@ -11,8 +13,10 @@
 
 pub mod bearing;
 pub mod excitation;
+pub mod fe_rotor;
 pub mod rigid_rotor;
 
 pub use bearing::{Coefficients, Cubic, Linear};
 pub use excitation::{BaseHarmonic, HarmonicForceConfig};
+pub use fe_rotor::{FeRotor, FeRotorConfig};
 pub use rigid_rotor::{BearingConfig, RigidRotor, RigidRotorConfig};
