@@ -34,6 +34,9 @@
 //! masses. [`BaseMotionTerms`] precomputes the integrals once (4-point Gauss-Legendre, exact for
 //! the cubic shape functions) and evaluates loads and matrices without allocating.
 
+use super::assembly::Layout;
+use super::disk::{Disk, PointMass};
+use super::element::ShaftElement;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use whirl_core::error::require_finite;
@@ -651,6 +654,64 @@ impl BaseMotionTerms {
     }
 }
 
+/// The [`MassData`] of an FE rotor's parts: each node's axial position and DOFs (`layout`), each
+/// element's mass per length `rho A`, rotary inertias `rho I` (diametral) and `2 rho I` (polar)
+/// and shear parameter, each disk and point mass; `origin` the config's `base_origin`.
+pub(super) fn mass_data(
+    layout: &Layout,
+    elements: &[ShaftElement],
+    node_z: &[f64],
+    disks: &[Disk],
+    point_masses: &[PointMass],
+    origin: [f64; 3],
+) -> MassData {
+    MassData {
+        ndof: layout.ndof(),
+        nodes: (0..layout.nodes)
+            .map(|n| NodeDofs {
+                z: node_z[n],
+                x: layout.x(n),
+                y: layout.y(n),
+                theta_x: layout.theta_x(n),
+                theta_y: layout.theta_y(n),
+                axial: layout.z(n),
+            })
+            .collect(),
+        elements: elements
+            .iter()
+            .enumerate()
+            .map(|(e, el)| {
+                let rho = el.material.density;
+                ElementMass {
+                    left: e,
+                    right: e + 1,
+                    length: el.length,
+                    rho_a: rho * el.area(),
+                    rho_id: rho * el.second_moment(),
+                    rho_ip: 2.0 * rho * el.second_moment(),
+                    phi: el.shear_parameter(),
+                }
+            })
+            .collect(),
+        lumped: disks
+            .iter()
+            .map(|d| LumpedMass {
+                node: d.node,
+                mass: d.mass,
+                diametral_inertia: d.diametral_inertia,
+                polar_inertia: d.polar_inertia,
+            })
+            .chain(point_masses.iter().map(|p| LumpedMass {
+                node: p.node,
+                mass: p.mass,
+                diametral_inertia: 0.0,
+                polar_inertia: 0.0,
+            }))
+            .collect(),
+        origin,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1084,5 +1145,72 @@ mod tests {
         assert!(terms.set_parameter("speed", 1.0).is_none());
         assert!(terms.set_parameter("excitations[0].nothing", 1.0).is_none());
         assert_eq!(terms.parameters().len(), 2);
+    }
+
+    /// The integrals over a real FE rotor (stepped hollow shaft, Timoshenko elements with
+    /// shear, disks, a point mass, axial DOFs) give back the model's own M and G per unit
+    /// speed to round-off: the base loads are consistent with the matrices they act with.
+    #[test]
+    fn integrals_equal_the_fe_rotors_matrices() {
+        for axial in [true, false] {
+            let src = format!(
+                r#"
+                speed_rpm = 3000.0
+                axial = {axial}
+                base_origin = [0.1, -0.2, 0.3]
+                material = {{ density = 7810.0, youngs_modulus = 2.11e11, shear_modulus = 8.12e10 }}
+                [[shaft]]
+                length = 0.3
+                outer_diameter = 0.05
+                elements = 2
+                [[shaft]]
+                length = 0.4
+                outer_diameter = 0.12
+                inner_diameter = 0.04
+                elements = 3
+                [[disks]]
+                node = 2
+                mass = 20.0
+                diametral_inertia = 0.12
+                polar_inertia = 0.22
+                [[point_masses]]
+                node = 4
+                mass = 3.0
+                [[bearings]]
+                name = "a"
+                node = 0
+                law = {{ type = "linear", k = [1.0e7, 1.0e7, 1.0e7] }}
+                [[bearings]]
+                name = "b"
+                node = 5
+                law = {{ type = "linear", k = [1.0e7, 1.0e7, 1.0e7] }}
+                "#
+            );
+            let cfg: crate::FeRotorConfig = toml::from_str(&src).unwrap();
+            let r = crate::FeRotor::new(&cfg, &[]).unwrap();
+            let n = r.ndof();
+            let (mut mt, mut mr, mut g) = (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
+            r.base
+                .implied_matrices(&mut mt.as_mut(), &mut mr.as_mut(), &mut g.as_mut());
+            let m = &mt + &mr;
+            let (fm, fg) = (r.mass_matrix(), r.gyroscopic_per_speed());
+            let (sm, sg) = (fm.norm_max(), fg.norm_max());
+            for i in 0..n {
+                for j in 0..n {
+                    assert!(
+                        (m[(i, j)] - fm[(i, j)]).abs() <= 1e-13 * sm,
+                        "axial {axial} M[{i}][{j}]: {} vs {}",
+                        m[(i, j)],
+                        fm[(i, j)]
+                    );
+                    assert!(
+                        (g[(i, j)] - fg[(i, j)]).abs() <= 1e-13 * sg,
+                        "axial {axial} G[{i}][{j}]: {} vs {}",
+                        g[(i, j)],
+                        fg[(i, j)]
+                    );
+                }
+            }
+        }
     }
 }

@@ -230,6 +230,11 @@ pub struct FeRotorConfig {
     #[serde(default)]
     #[schemars(extend("x-default" = "none"))]
     pub probes: Vec<ProbeConfig>,
+    /// undeflected position of node 0 relative to the base origin (the point base rotations
+    /// turn about), in base axes; the shaft runs along +z from it (docs/fe-rotor.md, Base motion)
+    #[serde(default)]
+    #[schemars(extend("x-unit" = "m", "x-default" = "[0, 0, 0]"))]
+    pub base_origin: [f64; 3],
 }
 
 fn material_of(field: &str, m: &MaterialConfig) -> Result<Material> {
@@ -540,6 +545,11 @@ impl ModelConfig for FeRotorConfig {
         Ok(Box::new(FeRotor::new(self, excitations)?))
     }
 
+    /// The rigid rotor's six-DOF base motion over the FE mass ([`base_motion`]).
+    fn takes_base_motion(&self) -> bool {
+        true
+    }
+
     fn describe(&self) -> String {
         let elements: usize = self.shaft.iter().map(|s| s.elements).sum();
         format!(
@@ -584,7 +594,9 @@ pub struct FeRotor {
     gravity_load: Option<Vec<f64>>,
     nonlinear: bool,
     nonlinear_dofs: Vec<usize>,
-    pub(crate) excitations: Vec<Box<dyn Excitation>>,
+    /// The base motion: the excitations and the integrals of its loads and matrices over the
+    /// rotor's mass ([`base_motion`]).
+    pub(crate) base: base_motion::BaseMotionTerms,
 }
 
 impl FeRotor {
@@ -685,6 +697,17 @@ impl FeRotor {
             .collect();
         nonlinear_dofs.sort_unstable();
         nonlinear_dofs.dedup();
+        let base = base_motion::BaseMotionTerms::new(
+            &base_motion::mass_data(
+                &layout,
+                &elements,
+                &node_z,
+                &disks,
+                &point_masses,
+                config.base_origin,
+            ),
+            excitations,
+        )?;
         let mut rotor = FeRotor {
             layout,
             dof_names: layout.dof_names(),
@@ -703,7 +726,7 @@ impl FeRotor {
             gravity_load,
             nonlinear,
             nonlinear_dofs,
-            excitations: excitations.to_vec(),
+            base,
         };
         rotor.assemble_bearings();
         rotor.connections.check_restrained(
@@ -833,9 +856,10 @@ impl Model for FeRotor {
         write(&self.matrices.mass, out);
     }
 
-    /// The bearings' damping at the current speed.
-    fn damping(&self, _t: f64, out: MatMut<'_, f64>) {
-        write(&self.c, out);
+    /// The bearings' damping at the current speed, and the base rotation's Coriolis `D_b(t)`.
+    fn damping(&self, t: f64, mut out: MatMut<'_, f64>) {
+        write(&self.c, out.as_mut());
+        self.base.add_damping(t, self.speed, &mut out);
     }
 
     /// `Omega G1`: shaft and disks.
@@ -850,17 +874,20 @@ impl Model for FeRotor {
         }
     }
 
-    /// `K_shaft + K_bearings` (the bearings' linear parts at the current speed).
-    fn stiffness(&self, _t: f64, out: MatMut<'_, f64>) {
-        write(&self.k, out);
+    /// `K_shaft + K_bearings` (the bearings' linear parts at the current speed), and the base
+    /// rotation's `K_b(t)`.
+    fn stiffness(&self, t: f64, mut out: MatMut<'_, f64>) {
+        write(&self.k, out.as_mut());
+        self.base.add_stiffness(t, self.speed, &mut out);
     }
 
-    /// The unbalance of every disk at the current speed, and gravity `M g`.
+    /// The unbalance of every disk at the current speed, gravity `M g` and the base loads.
     fn forcing(&self, t: f64, out: &mut [f64]) {
         match &self.gravity_load {
             Some(g) => out.copy_from_slice(g),
             None => out.fill(0.0),
         }
+        self.base.add_forcing(t, self.speed, out);
         let om = self.speed;
         if om == 0.0 {
             return;
@@ -905,7 +932,21 @@ impl Model for FeRotor {
             .add_nonlinear_jacobian(q, qd, &mut d_q, &mut d_qd);
     }
 
-    /// `unbalance` (1x the spin) and `gravity` (0x).
+    fn is_time_invariant(&self) -> bool {
+        !self.base.is_time_varying()
+    }
+
+    fn time_invariant_part(&self) -> Box<dyn Model> {
+        let mut r = self.clone();
+        r.base.drop_time_varying();
+        Box::new(r)
+    }
+
+    fn time_varying_note(&self) -> Option<String> {
+        self.base.time_varying_note()
+    }
+
+    /// `unbalance` (1x the spin), `gravity` (0x) and each base excitation's (0x, 1x, 2x).
     fn harmonic_loads_into(&self, loads: &mut Vec<HarmonicLoad>) -> Result<()> {
         let n = self.layout.ndof();
         let mut out = LoadList::new(loads, n);
@@ -918,12 +959,30 @@ impl Model for FeRotor {
             let l = out.push("gravity", 0, 0.0);
             l.fc.copy_from_slice(g);
         }
+        self.base.push_loads(om, &mut out)?;
         out.finish();
         Ok(())
     }
 
+    fn excitation_loads_into(
+        &self,
+        excitation: &dyn Excitation,
+        source: &str,
+        loads: &mut Vec<HarmonicLoad>,
+    ) -> Result<()> {
+        let mut out = LoadList::new(loads, self.layout.ndof());
+        self.base
+            .push_excitation_loads(excitation, self.speed, source, &mut out)?;
+        out.finish();
+        Ok(())
+    }
+
+    fn set_excitation_frequency(&mut self, index: usize, omega: f64) -> Result<bool> {
+        self.base.set_excitation_frequency(index, omega)
+    }
+
     fn excitations(&self) -> &[Box<dyn Excitation>] {
-        &self.excitations
+        self.base.excitations()
     }
 
     /// Disks, then bearings, then probes.
@@ -939,8 +998,9 @@ impl Model for FeRotor {
         Some(self)
     }
 
-    /// `speed` (rad/s), `bearing_stiffness_scale` (-), and per disk
-    /// `disks[i].unbalance_magnitude` (kg m) and `disks[i].unbalance_angle` (rad).
+    /// `speed` (rad/s), `bearing_stiffness_scale` (-), per disk
+    /// `disks[i].unbalance_magnitude` (kg m) and `disks[i].unbalance_angle` (rad), and each base
+    /// excitation's parameters as `excitations[i].<name>`.
     fn parameters(&self) -> Vec<Parameter> {
         let mut p = vec![
             Parameter {
@@ -972,11 +1032,15 @@ impl Model for FeRotor {
                 meaning: format!("unbalance angle of disk {} from the reference", d.name),
             });
         }
+        p.extend(self.base.parameters());
         p
     }
 
     fn set_parameter(&mut self, name: &str, value: f64) -> Result<()> {
         let field = "parameter";
+        if let Some(moved) = self.base.set_parameter(name, value) {
+            return moved;
+        }
         match name {
             "speed" => {
                 require_finite(field, &[value])?;
