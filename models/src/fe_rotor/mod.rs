@@ -262,6 +262,34 @@ fn check_count(field: &str, n: usize, max: usize) -> Result<()> {
     Ok(())
 }
 
+/// The element's section and matrices must be representable: positive finite `A`, `I`, a
+/// finite `phi`, finite matrix entries (a length or diameter of 1e308 or 1e-308 is not).
+fn check_element(field: &str, e: &ShaftElement) -> Result<()> {
+    let (a, i, phi) = (e.area(), e.second_moment(), e.shear_parameter());
+    let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
+    let ok = a.is_finite()
+        && a > 0.0
+        && i.is_finite()
+        && i > 0.0
+        && phi.is_finite()
+        && finite(e.mass().as_slice())
+        && finite(e.stiffness().as_slice())
+        && finite(e.gyroscopic().as_slice())
+        && finite(e.axial_mass().as_slice())
+        && finite(e.axial_stiffness().as_slice());
+    if !ok {
+        return Err(Error::invalid(
+            field,
+            format!(
+                "the element (length {:e} m, A = {a:e} m^2, I = {i:e} m^4, phi = {phi:e}) is out of \
+                 floating-point range: its matrices would not be finite",
+                e.length
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check_node(field: &str, node: usize, nodes: usize) -> Result<()> {
     if node >= nodes {
         return Err(Error::invalid(
@@ -342,14 +370,14 @@ impl FeRotorConfig {
                 None => material,
             };
             let length = s.length / s.elements as f64;
-            for _ in 0..s.elements {
-                elements.push(ShaftElement {
-                    length,
-                    outer_diameter: s.outer_diameter,
-                    inner_diameter: s.inner_diameter,
-                    material: mat,
-                });
-            }
+            let el = ShaftElement {
+                length,
+                outer_diameter: s.outer_diameter,
+                inner_diameter: s.inner_diameter,
+                material: mat,
+            };
+            check_element(&f, &el)?;
+            elements.extend(std::iter::repeat_n(el, s.elements));
         }
         let nodes = elements.len() + 1;
         let mut disks = Vec::with_capacity(self.disks.len());
@@ -480,7 +508,17 @@ impl FeRotorConfig {
             }
             let rho = d.density.unwrap_or(material.density);
             require_positive(&format!("{f}.density"), rho)?;
-            disk::cylinder_inertia(w, od, id_, rho)
+            let (m, id, ip) = disk::cylinder_inertia(w, od, id_, rho);
+            if !(m.is_finite() && m > 0.0 && id.is_finite() && ip.is_finite()) {
+                return Err(Error::invalid(
+                    &f,
+                    format!(
+                        "the geometry gives m = {m:e} kg, Id = {id:e} kg m^2, Ip = {ip:e} kg m^2: \
+                         out of floating-point range"
+                    ),
+                ));
+            }
+            (m, id, ip)
         };
         let (unbalance, angle) = match &d.unbalance {
             None => (0.0, 0.0),
@@ -620,6 +658,18 @@ impl FeRotor {
             });
         }
         let matrices = assembly::assemble(&layout, &elements, &disks, &point_masses);
+        for (name, m) in [
+            ("mass", &matrices.mass),
+            ("stiffness", &matrices.stiffness),
+            ("gyroscopic", &matrices.gyroscopic),
+        ] {
+            if !(0..ndof).all(|j| (0..ndof).all(|i| m[(i, j)].is_finite())) {
+                return Err(Error::invalid(
+                    "model",
+                    format!("the assembled {name} matrix is not finite (values out of floating-point range)"),
+                ));
+            }
+        }
         let mut points = Vec::new();
         let node_rows = |n: usize| {
             let (mut xr, mut yr) = (vec![0.0; ndof], vec![0.0; ndof]);

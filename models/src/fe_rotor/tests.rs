@@ -287,6 +287,24 @@ fn validation_names_the_field() {
         let e = err(&ROTOR.replacen(from, to, 1));
         assert!(e.starts_with(want), "{e}\nwant {want}");
     }
+    // Values out of floating-point range.
+    let e = err(&ROTOR.replacen("length = 0.4", "length = 1e308", 1));
+    assert!(
+        e.starts_with("model.shaft[0]: the element (length 5e307 m, A = 1.963495408493621e-3 m^2"),
+        "{e}"
+    );
+    assert!(e.contains("out of floating-point range"), "{e}");
+    let e = err(&ROTOR.replacen("outer_diameter = 0.05", "outer_diameter = 1e-308", 1));
+    assert!(e.starts_with("model.shaft[0]: the element"), "{e}");
+    let geo = ROTOR.replace(
+        "mass = 10.0\ndiametral_inertia = 0.05\npolar_inertia = 0.09",
+        "width = 1e308\nouter_diameter = 0.2",
+    );
+    let e = err(&geo);
+    assert!(
+        e.starts_with("model.disks[0]: the geometry gives m = inf kg"),
+        "{e}"
+    );
     // A rotor the bearings leave free: one bearing at node 0 only (tilt free).
     let one = ROTOR.replace(
         "[[bearings]]\nname = \"right\"\nnode = 4\nlaw = { type = \"cubic\", k1 = [5.0e6, 5.0e6, 0.0], k3 = [1.0e15, 1.0e15, 0.0] }\n",
