@@ -1213,4 +1213,13 @@ mod tests {
             }
         }
     }
+
+    /// A non-finite `base_origin` is refused naming the entry.
+    #[test]
+    fn bad_base_origin_names_the_field() {
+        let mut data = one_element(0.0, true);
+        data.origin = [0.0, f64::INFINITY, 0.0];
+        let e = BaseMotionTerms::new(&data, &[]).unwrap_err().to_string();
+        assert_eq!(e, "model.base_origin[1]: must be finite, got inf");
+    }
 }
