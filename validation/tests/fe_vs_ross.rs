@@ -1,0 +1,339 @@
+//! The FE rotor against ROSS 2.3 (issue 14 checks; issue 15's unbalance response against ROSS's
+//! `run_unbalance_response`): `ross.rotor_example()` and a hollow stepped rotor with three disks
+//! and cross-coupled damped bearings, on the same meshes. The ROSS side is
+//! `validation/data/ross/ross_reference.py` (its numbers in `rotor_example.json` and
+//! `stepped_rotor.json`, its conventions in `validation/data/ross/README.md`); whirl's side is
+//! built from `examples/fe_ross_rotor_example.toml` and `examples/fe_stepped_rotor.toml` and
+//! goes through the library: `campbell::modes` for frequencies, damping and whirl, the state
+//! matrix of `LinearMatrices` (faer's eigendecomposition) for the mode shapes,
+//! `Rotor::unbalance_load_into` and `LinearMatrices::solve` for the unbalance response.
+//!
+//! Both use the same element (Timoshenko with shear, rotary inertia and gyroscopics, Cowper's
+//! shear coefficient), so the tolerances are round-off bounds, not modelling ones: 1e-6
+//! relative on frequencies, log decrements and complex unbalance amplitudes, MAC > 0.999 (the
+//! issue's bounds; the measured differences are printed with `--nocapture`).
+
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+use serde_json::Value;
+use std::f64::consts::PI;
+use whirl_core::analysis::campbell::{modes, CampbellParams, Whirl};
+use whirl_core::analysis::harmonic::LinearMatrices;
+use whirl_core::{units, Model};
+use whirl_validation::fe_ross;
+
+fn model_of(example: &str) -> Box<dyn Model> {
+    fe_ross::model(example).unwrap_or_else(|e| panic!("examples/{example}: {e}"))
+}
+
+fn reference(name: &str) -> Value {
+    let path = format!("{}/data/ross/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
+}
+
+fn complex(v: &Value) -> Vec<(f64, f64)> {
+    floats(&v["re"]).into_iter().zip(floats(&v["im"])).collect()
+}
+
+/// ROSS's log decrement from a damping ratio: `2 pi zeta / sqrt(1 - zeta^2)` (run_modal).
+fn log_dec(zeta: f64) -> f64 {
+    2.0 * PI * zeta / (1.0 - zeta * zeta).sqrt()
+}
+
+/// The lateral DOFs of every FE node in ROSS's order (x, y, theta_x = alpha, theta_y = beta),
+/// checking that the nodes sit where ROSS's do.
+fn lateral_dofs(model: &dyn Model, ross: &Value) -> Vec<usize> {
+    let line = model.rotor().expect("a rotor").shaft_line();
+    let z_ross = floats(&ross["rotor"]["nodes_pos_m"]);
+    assert_eq!(line.len(), z_ross.len(), "FE nodes vs ROSS nodes");
+    let mut dofs = Vec::with_capacity(4 * line.len());
+    for (s, z) in line.iter().zip(&z_ross) {
+        assert!((s.z - z).abs() <= 1e-12, "node at z = {} vs ROSS {z}", s.z);
+        let (tx, ty) = s.tilt.expect("FE nodes have tilts");
+        dofs.extend([s.x, s.y, tx, ty]);
+    }
+    dofs
+}
+
+/// The lateral modes at each reference speed: damped natural frequency and log decrement to
+/// 1e-6 relative (absolute 1e-9 on the log decrement: rotor_example is undamped and ROSS's log
+/// decs there are round-off, |log dec| < 1e-11), and the whirl direction where ROSS gives one
+/// (Forward or Backward at every node, speed > 0).
+fn check_modes(example: &str, json: &str) {
+    let ross = reference(json);
+    let base = model_of(example);
+    let params = CampbellParams::default();
+    let (mut worst_f, mut worst_ld, mut whirl_checked) = (0.0f64, 0.0f64, 0);
+    for entry in ross["modal"].as_array().unwrap() {
+        let rpm = entry["speed_rpm"].as_f64().unwrap();
+        let model = base.at_speed(units::rpm_to_rad_s(rpm));
+        let ours = modes(model.as_ref(), &params).unwrap();
+        let f_r = floats(&entry["lateral"]["frequency_hz"]);
+        let ld_r = floats(&entry["lateral"]["log_dec"]);
+        let whirl_r = entry["lateral"]["whirl"].as_array().unwrap();
+        assert!(
+            ours.len() >= f_r.len(),
+            "{example} at {rpm} rpm: {} modes, ROSS {}",
+            ours.len(),
+            f_r.len()
+        );
+        for (i, m) in ours.iter().take(f_r.len()).enumerate() {
+            let rel = (m.frequency_hz - f_r[i]).abs() / f_r[i];
+            worst_f = worst_f.max(rel);
+            assert!(
+                rel <= 1e-6,
+                "{example} at {rpm} rpm, lateral mode {}: {} Hz, ROSS {} Hz (relative {rel:.2e})",
+                i + 1,
+                m.frequency_hz,
+                f_r[i]
+            );
+            let ld = log_dec(m.damping_ratio);
+            let err = (ld - ld_r[i]).abs();
+            worst_ld = worst_ld.max(err / ld_r[i].abs().max(1e-3));
+            assert!(
+                err <= 1e-6 * ld_r[i].abs() + 1e-9,
+                "{example} at {rpm} rpm, lateral mode {}: log dec {ld}, ROSS {} (difference {err:.2e})",
+                i + 1,
+                ld_r[i]
+            );
+            let expected = match (rpm > 0.0, whirl_r[i].as_str().unwrap()) {
+                (true, "Forward") => Some(Whirl::Forward),
+                (true, "Backward") => Some(Whirl::Backward),
+                _ => None,
+            };
+            if let Some(w) = expected {
+                whirl_checked += 1;
+                assert_eq!(
+                    m.whirl,
+                    w,
+                    "{example} at {rpm} rpm, lateral mode {} ({} Hz): whirl ratio {}",
+                    i + 1,
+                    m.frequency_hz,
+                    m.whirl_ratio
+                );
+            }
+        }
+    }
+    println!(
+        "{example}: worst frequency difference {worst_f:.2e} (relative), worst log dec difference {worst_ld:.2e}, {whirl_checked} whirl directions checked"
+    );
+    assert!(whirl_checked > 0);
+}
+
+#[test]
+fn rotor_example_modes_match_ross() {
+    check_modes(fe_ross::ROTOR_EXAMPLE, "rotor_example.json");
+}
+
+#[test]
+fn stepped_rotor_modes_match_ross() {
+    check_modes(fe_ross::STEPPED_ROTOR, "stepped_rotor.json");
+}
+
+/// The displacement part of the eigenvector of `lambda = re + i im`: the null vector of the
+/// quadratic pencil `P = lambda^2 M + lambda (C + G) + K`, by two steps of inverse iteration on
+/// its real 2n x 2n form `[[Re P, -Im P], [Im P, Re P]]` (faer's LU), lambda from the library's
+/// `campbell::modes`. (faer's dense eigendecomposition of the unbalanced 2n x 2n state matrix
+/// gave the stepped rotor's eigenvalues to only 1.5e-6.)
+fn eigenvector(lm: &LinearMatrices, re: f64, im: f64) -> Vec<(f64, f64)> {
+    let n = lm.m.nrows();
+    // A relative 1e-12 off the eigenvalue keeps the LU's pivots finite.
+    let (re, im) = (re * (1.0 + 1e-12), im * (1.0 + 1e-12));
+    let (l2r, l2i) = (re * re - im * im, 2.0 * re * im);
+    let pr = Mat::<f64>::from_fn(n, n, |i, j| {
+        l2r * lm.m[(i, j)] + re * lm.d[(i, j)] + lm.k[(i, j)]
+    });
+    let pi = Mat::<f64>::from_fn(n, n, |i, j| l2i * lm.m[(i, j)] + im * lm.d[(i, j)]);
+    let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => pr[(i, j)],
+        (true, false) => -pi[(i, j - n)],
+        (false, true) => pi[(i - n, j)],
+        (false, false) => pr[(i - n, j - n)],
+    });
+    let lu = a.partial_piv_lu();
+    let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| 1.0 + 0.1 * i as f64);
+    for _ in 0..2 {
+        x = lu.solve(&x);
+        let norm = (0..2 * n).map(|i| x[(i, 0)].powi(2)).sum::<f64>().sqrt();
+        x = Mat::<f64>::from_fn(2 * n, 1, |i, _| x[(i, 0)] / norm);
+    }
+    (0..n).map(|i| (x[(i, 0)], x[(n + i, 0)])).collect()
+}
+
+/// `|u^H v|^2 / (u^H u v^H v)`.
+fn mac(u: &[(f64, f64)], v: &[(f64, f64)]) -> f64 {
+    let (mut re, mut im, mut uu, mut vv) = (0.0, 0.0, 0.0, 0.0);
+    for (a, b) in u.iter().zip(v) {
+        // conj(a) b
+        re += a.0 * b.0 + a.1 * b.1;
+        im += a.0 * b.1 - a.1 * b.0;
+        uu += a.0 * a.0 + a.1 * a.1;
+        vv += b.0 * b.0 + b.1 * b.1;
+    }
+    (re * re + im * im) / (uu * vv)
+}
+
+/// The first 8 lateral mode shapes at 0 and 3000 rpm: MAC > 0.999 against ROSS's complex
+/// shapes (x, y, theta_x, theta_y at every node), the same mode by frequency.
+fn check_shapes(example: &str, json: &str) {
+    let ross = reference(json);
+    let base = model_of(example);
+    let dofs = lateral_dofs(base.as_ref(), &ross);
+    let mut worst = 1.0f64;
+    let mut checked = 0;
+    for entry in ross["modal"].as_array().unwrap() {
+        let Some(shapes) = entry.get("shapes") else {
+            continue;
+        };
+        let rpm = entry["speed_rpm"].as_f64().unwrap();
+        let model = base.at_speed(units::rpm_to_rad_s(rpm));
+        let ours = modes(model.as_ref(), &CampbellParams::default()).unwrap();
+        let lm = LinearMatrices::of(model.as_ref());
+        for (i, shape) in shapes.as_array().unwrap().iter().enumerate() {
+            let f_r = shape["frequency_hz"].as_f64().unwrap();
+            let (f, zeta) = (ours[i].frequency_hz, ours[i].damping_ratio);
+            assert!(
+                (f - f_r).abs() <= 1e-6 * f_r,
+                "{example} at {rpm} rpm, mode {}: {f} Hz, ROSS {f_r} Hz",
+                i + 1
+            );
+            let im = 2.0 * PI * f;
+            let v = eigenvector(&lm, -zeta * im / (1.0 - zeta * zeta).sqrt(), im);
+            let ours_lat: Vec<(f64, f64)> = dofs.iter().map(|&d| v[d]).collect();
+            let theirs = complex(&shape["lateral_vector"]);
+            let m = mac(&ours_lat, &theirs);
+            worst = worst.min(m);
+            checked += 1;
+            assert!(
+                m > 0.999,
+                "{example} at {rpm} rpm, mode {} ({f_r} Hz): MAC {m}",
+                i + 1
+            );
+        }
+    }
+    println!(
+        "{example}: {checked} shapes, lowest MAC {worst:.15} (1 - MAC = {:.2e})",
+        1.0 - worst
+    );
+    assert_eq!(checked, 16);
+}
+
+#[test]
+fn rotor_example_mode_shapes_match_ross() {
+    check_shapes(fe_ross::ROTOR_EXAMPLE, "rotor_example.json");
+}
+
+#[test]
+fn stepped_rotor_mode_shapes_match_ross() {
+    check_shapes(fe_ross::STEPPED_ROTOR, "stepped_rotor.json");
+}
+
+/// The unbalance response over 0..10000 rpm (101 speeds) at every node, x and y: the complex
+/// amplitude `X = q_c - i q_s` (so that `d(t) = Re(X e^{i Omega t}) = |X| cos(Omega t - lag)`)
+/// against ROSS's `forced_resp`, to 1e-6 of |X| (entries below 1e-6 of the speed's largest
+/// are compared to 1e-12 of it: round-off in a sum near a node of the shape); then amplitude
+/// (relative 1e-6) and phase lag (1e-6 rad) where |X| is at least 1e-3 of the largest, and
+/// ROSS's own probe phase (`data_phase`, 360 - mod(arg X, 360)) at the first unbalance node.
+fn check_unbalance(example: &str, json: &str) {
+    let ross = reference(json);
+    let base = model_of(example);
+    let dofs = lateral_dofs(base.as_ref(), &ross);
+    let n = base.ndof();
+    let resp = &ross["unbalance_response"];
+    let speeds = floats(&resp["speeds_rpm"]);
+    let nodes = ross["rotor"]["nodes"].as_array().unwrap().len();
+    let series: Vec<[Vec<(f64, f64)>; 2]> = (0..nodes)
+        .map(|k| {
+            let e = &resp["nodes"][k.to_string()];
+            [complex(&e["x"]), complex(&e["y"])]
+        })
+        .collect();
+    let (mut fc, mut fs) = (vec![0.0; n], vec![0.0; n]);
+    let (mut worst_x, mut worst_amp, mut worst_phase) = (0.0f64, 0.0f64, 0.0f64);
+    let probe_node = ross["unbalance_response"]["ross_probe_check"]["node"]
+        .as_u64()
+        .unwrap() as usize;
+    let ross_probe = floats(&resp["ross_probe_check"]["ross_phase_deg"]);
+    for (s, &rpm) in speeds.iter().enumerate() {
+        let w = units::rpm_to_rad_s(rpm);
+        let model = base.at_speed(w);
+        let has = model
+            .rotor()
+            .unwrap()
+            .unbalance_load_into(w, &mut fc, &mut fs);
+        assert!(has, "{example} has an unbalance");
+        let (qc, qs) = LinearMatrices::of(model.as_ref())
+            .solve(w, &fc, &fs)
+            .unwrap();
+        let scale = series
+            .iter()
+            .flat_map(|xy| xy.iter().map(|v| v[s].0.hypot(v[s].1)))
+            .fold(0.0, f64::max);
+        for (k, xy) in series.iter().enumerate() {
+            for (d, v) in xy.iter().enumerate() {
+                let dof = dofs[4 * k + d];
+                let ours = (qc[dof], -qs[dof]);
+                let theirs = v[s];
+                let mag = theirs.0.hypot(theirs.1);
+                let err = (ours.0 - theirs.0).hypot(ours.1 - theirs.1);
+                let tol = if mag >= 1e-6 * scale {
+                    1e-6 * mag
+                } else {
+                    1e-12 * scale
+                };
+                if scale > 0.0 {
+                    worst_x = worst_x.max(err / mag.max(1e-6 * scale));
+                }
+                assert!(
+                    err <= tol,
+                    "{example} at {rpm} rpm, node {k} {}: X = {ours:?}, ROSS {theirs:?} (|difference| {err:.3e}, tolerance {tol:.3e})",
+                    ["x", "y"][d]
+                );
+                if mag >= 1e-3 * scale && scale > 0.0 {
+                    let amp = ours.0.hypot(ours.1);
+                    worst_amp = worst_amp.max((amp - mag).abs() / mag);
+                    let lag = (-ours.1.atan2(ours.0)).rem_euclid(2.0 * PI);
+                    let lag_r = (-theirs.1.atan2(theirs.0)).rem_euclid(2.0 * PI);
+                    let mut dphi = (lag - lag_r).abs();
+                    dphi = dphi.min(2.0 * PI - dphi);
+                    worst_phase = worst_phase.max(dphi);
+                    assert!((amp - mag).abs() <= 1e-6 * mag);
+                    assert!(dphi <= 1e-6, "{example} at {rpm} rpm: lag {lag} vs {lag_r}");
+                    if k == probe_node && d == 0 {
+                        // ROSS's reported phase is the same lag, in (0, 360].
+                        let p = ross_probe[s].to_radians().rem_euclid(2.0 * PI);
+                        let mut dp = (lag - p).abs();
+                        dp = dp.min(2.0 * PI - dp);
+                        assert!(
+                            dp <= 1e-6,
+                            "{example} at {rpm} rpm: lag {lag}, ROSS data_phase {p}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "{example}: {} speeds, worst |X - X_ross| / |X_ross| {worst_x:.2e}, amplitude {worst_amp:.2e}, phase {worst_phase:.2e} rad",
+        speeds.len()
+    );
+}
+
+#[test]
+fn rotor_example_unbalance_response_matches_ross() {
+    check_unbalance(fe_ross::ROTOR_EXAMPLE, "rotor_example.json");
+}
+
+#[test]
+fn stepped_rotor_unbalance_response_matches_ross() {
+    check_unbalance(fe_ross::STEPPED_ROTOR, "stepped_rotor.json");
+}
