@@ -5,6 +5,8 @@
 //! - [`harmonic`]: steady-state response to harmonic loads, one complex solve per frequency
 //!   (Eq. 46-47), superposed.
 //! - [`sweep`]: frequency-response sweeps `A_max / X0` of every orbit point (Figs. 7-9).
+//! - [`unbalance`]: unbalance response against speed (Bode, polar) and the API 684 figures of its
+//!   peaks (critical speed, amplification factor, separation margins).
 //!
 //! Each applies to the time-invariant linear part of a model; [`linear_part`] fetches it and
 //! reports what was dropped.
@@ -13,6 +15,7 @@ pub mod campbell;
 pub mod harmonic;
 pub mod small_eigen;
 pub mod sweep;
+pub mod unbalance;
 
 use crate::{Error, Model, Result};
 
