@@ -79,6 +79,10 @@ enum Command {
         /// without it such a run still writes its files but exits with 3.
         #[arg(long)]
         allow_incomplete: bool,
+        /// Report vibration amplitudes peak to peak (twice zero-to-peak) where an analysis
+        /// offers it (unbalance_response: columns `..._pkpk_m`).
+        #[arg(long)]
+        peak_to_peak: bool,
     },
     /// Parse and validate CONFIG (model, excitations, every analysis) without running it.
     Check {
@@ -131,6 +135,7 @@ pub fn main() -> ExitCode {
         progress: true,
         plots,
         budget,
+        peak_to_peak: false,
     };
     let result = match cli.command {
         None => tables(&cli.out, &context(true)),
@@ -140,7 +145,16 @@ pub fn main() -> ExitCode {
             out,
             no_plots,
             allow_incomplete,
-        }) => run(&config, &out, &context(!no_plots)).map(|report| {
+            peak_to_peak,
+        }) => run(
+            &config,
+            &out,
+            &Context {
+                peak_to_peak,
+                ..context(!no_plots)
+            },
+        )
+        .map(|report| {
             for l in &report.incomplete {
                 let l = l.split_whitespace().collect::<Vec<_>>().join(" ");
                 if allow_incomplete {

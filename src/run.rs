@@ -282,6 +282,7 @@ mod tests {
         progress: false,
         plots: true,
         budget: whirl_core::Budget::default(),
+        peak_to_peak: false,
     });
 
     #[test]

@@ -13,6 +13,7 @@ pub mod harmonic_balance;
 pub mod harmonic_response;
 pub mod rapier_crosscheck;
 pub mod time_response;
+pub mod unbalance_response;
 
 pub use campbell::Campbell;
 pub use frequency_response::FrequencyResponse;
@@ -20,6 +21,7 @@ pub use harmonic_balance::HarmonicBalance;
 pub use harmonic_response::HarmonicResponse;
 pub use rapier_crosscheck::RapierCrosscheck;
 pub use time_response::TimeResponse;
+pub use unbalance_response::UnbalanceResponse;
 
 use crate::config::Config;
 use serde::de::DeserializeOwned;
@@ -38,6 +40,9 @@ pub struct Context {
     /// The memory and output one analysis may use (`--max-output-mb`, default 2000 MB):
     /// [`Analysis::check_budget`] refuses a config above it before anything runs.
     pub budget: Budget,
+    /// Report vibration amplitudes peak to peak (`--peak-to-peak`): analyses that honour it
+    /// (unbalance_response) double them and say so in their column names (`_pkpk_m`).
+    pub peak_to_peak: bool,
 }
 
 /// One output file, in memory.
