@@ -6,7 +6,8 @@
 //! built from `examples/fe_ross_rotor_example.toml` and `examples/fe_stepped_rotor.toml` and
 //! goes through the library: `campbell::modes` for frequencies, damping and whirl, the state
 //! matrix of `LinearMatrices` (faer's eigendecomposition) for the mode shapes,
-//! `Rotor::unbalance_load_into` and `LinearMatrices::solve` for the unbalance response.
+//! `Rotor::unbalance_load_into` and `LinearMatrices::solve` for the unbalance response, and the
+//! `unbalance_response` analysis (issue 15) with a probe at every node.
 //!
 //! Both use the same element (Timoshenko with shear, rotary inertia and gyroscopics, Cowper's
 //! shear coefficient), so the tolerances are round-off bounds, not modelling ones: 1e-6
@@ -19,6 +20,7 @@ use serde_json::Value;
 use std::f64::consts::PI;
 use whirl_core::analysis::campbell::{modes, CampbellParams, Whirl};
 use whirl_core::analysis::harmonic::LinearMatrices;
+use whirl_core::analysis::unbalance::unbalance_response;
 use whirl_core::{units, Model};
 use whirl_validation::fe_ross;
 
@@ -336,4 +338,105 @@ fn rotor_example_unbalance_response_matches_ross() {
 #[test]
 fn stepped_rotor_unbalance_response_matches_ross() {
     check_unbalance(fe_ross::STEPPED_ROTOR, "stepped_rotor.json");
+}
+
+/// Issue 15's check: the `unbalance_response` analysis (core/src/analysis/unbalance.rs) with a
+/// probe at every node against ROSS's `run_unbalance_response`: amplitude to 1e-6 relative and
+/// phase lag to 1e-6 rad wherever the amplitude is at least 1e-3 of the speed's largest (below
+/// it, the amplitude to 1e-9 of the largest), and the phase lag equal to ROSS's own reported
+/// phase (`data_phase`) at the first unbalance node. Speed 0 (no unbalance force; ROSS gives 0
+/// and the analysis the static limit of the phase) is compared by amplitude only.
+fn check_unbalance_analysis(example: &str, json: &str) {
+    let ross = reference(json);
+    let nodes = ross["rotor"]["nodes"].as_array().unwrap().len();
+    let model = fe_ross::model_with_node_probes(example, nodes)
+        .unwrap_or_else(|e| panic!("examples/{example}: {e}"));
+    let resp = &ross["unbalance_response"];
+    let rpm = floats(&resp["speeds_rpm"]);
+    let speeds: Vec<f64> = rpm.iter().map(|&r| units::rpm_to_rad_s(r)).collect();
+    let ours = unbalance_response(model.as_ref(), &speeds).unwrap();
+    let probe_node = resp["ross_probe_check"]["node"].as_u64().unwrap() as usize;
+    let ross_probe = floats(&resp["ross_probe_check"]["ross_phase_deg"]);
+    let (mut worst_amp, mut worst_phase, mut compared) = (0.0f64, 0.0f64, 0);
+    for k in 0..nodes {
+        let p = ours
+            .points
+            .iter()
+            .position(|n| *n == format!("n{k}"))
+            .unwrap_or_else(|| panic!("no output point n{k} in {:?}", ours.points));
+        for (d, dir) in ["x", "y"].iter().enumerate() {
+            let amp_r = floats(&resp["nodes"][k.to_string()][dir]["amp_m"]);
+            let lag_r = floats(&resp["nodes"][k.to_string()][dir]["phase_lag_deg"]);
+            for s in 0..speeds.len() {
+                let scale = (0..nodes)
+                    .flat_map(|j| {
+                        ["x", "y"].map(|e| {
+                            resp["nodes"][j.to_string()][e]["amp_m"][s]
+                                .as_f64()
+                                .unwrap()
+                        })
+                    })
+                    .fold(0.0, f64::max);
+                let ph = if d == 0 {
+                    ours.response[s][p].x
+                } else {
+                    ours.response[s][p].y
+                };
+                let err = (ph.amplitude - amp_r[s]).abs();
+                if amp_r[s] >= 1e-3 * scale && s > 0 {
+                    worst_amp = worst_amp.max(err / amp_r[s]);
+                    assert!(
+                        err <= 1e-6 * amp_r[s],
+                        "{example} at {} rpm, n{k} {dir}: amplitude {}, ROSS {}",
+                        rpm[s],
+                        ph.amplitude,
+                        amp_r[s]
+                    );
+                    let mut dphi = (ph.phase_deg - lag_r[s]).abs().to_radians();
+                    dphi = dphi.min(2.0 * PI - dphi);
+                    worst_phase = worst_phase.max(dphi);
+                    assert!(
+                        dphi <= 1e-6,
+                        "{example} at {} rpm, n{k} {dir}: phase {} deg, ROSS {} deg",
+                        rpm[s],
+                        ph.phase_deg,
+                        lag_r[s]
+                    );
+                    if k == probe_node && d == 0 {
+                        let mut dp = (ph.phase_deg - ross_probe[s]).abs().to_radians();
+                        dp = dp.min(2.0 * PI - dp);
+                        assert!(
+                            dp <= 1e-6,
+                            "ROSS data_phase {} vs {}",
+                            ross_probe[s],
+                            ph.phase_deg
+                        );
+                    }
+                    compared += 1;
+                } else {
+                    assert!(
+                        err <= 1e-9 * scale.max(f64::MIN_POSITIVE),
+                        "{example} at {} rpm, n{k} {dir}: amplitude {}, ROSS {}",
+                        rpm[s],
+                        ph.amplitude,
+                        amp_r[s]
+                    );
+                }
+            }
+        }
+    }
+    println!(
+        "{example} unbalance_response analysis: {compared} amplitudes and phases, worst amplitude {worst_amp:.2e} (relative), worst phase {worst_phase:.2e} rad"
+    );
+    assert!(compared > 1000);
+}
+
+#[test]
+fn rotor_example_unbalance_analysis_matches_ross() {
+    check_unbalance_analysis(fe_ross::ROTOR_EXAMPLE, "rotor_example.json");
+}
+
+#[test]
+fn stepped_rotor_unbalance_analysis_matches_ross() {
+    check_unbalance_analysis(fe_ross::STEPPED_ROTOR, "stepped_rotor.json");
 }

@@ -229,47 +229,64 @@ def reference(name, rotor, unbalance, grid):
         json.dump(data, f, default=lambda o: o.item())
 
 
-def best_of(n, f):
-    best = float("inf")
-    for _ in range(n):
-        t0 = time.perf_counter()
-        f()
-        best = min(best, time.perf_counter() - t0)
-    return best
+def timed(f):
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
 
 
 def timing():
-    rotor, unb = rotor_example()
+    """Best of 3, each on a fresh rotor_example(): ROSS caches run_modal and _run_freq_response
+    per rotor (methodtools lru_cache), so a repeat on the same rotor would time the cache. The
+    first call of the process is recorded apart: it includes numba's JIT compilation of ROSS's
+    orbit helpers (results.py), which a user pays once per Python session."""
+    _, unb = rotor_example()
     speeds_campbell = np.linspace(0.0, 10000.0, 51) * RPM
-    t_campbell = best_of(3, lambda: rotor.run_campbell(speeds_campbell))
     speeds_unb = np.linspace(0.0, 10000.0, 1000) * RPM
     node = [u["node"] for u in unb]
     mag = [u["magnitude_kg_m"] for u in unb]
     ph = [0.0 for _ in unb]
-    # run_freq_response is lru_cached on the speed tuple: a fresh rotor each repeat
+
+    def campbell():
+        rs.rotor_example().run_campbell(speeds_campbell)
+
     def unbalance():
-        r, _ = rotor_example()
-        r.run_unbalance_response(node, mag, ph, speeds_unb)
-    t_unb = best_of(3, unbalance)
+        rs.rotor_example().run_unbalance_response(node, mag, ph, speeds_unb)
+
+    load_before = os.getloadavg()
+    first_campbell = timed(campbell)
+    first_unb = timed(unbalance)
+    t_campbell = [timed(campbell) for _ in range(3)]
+    t_unb = [timed(unbalance) for _ in range(3)]
     data = {
         "ross_version": rs.__version__,
         "numpy_version": np.__version__,
+        "scipy_version": __import__("scipy").__version__,
         "python": sys.version.split()[0],
-        "machine": "2 cores, shared; best of 3 (time.perf_counter)",
+        "machine": "2 cores, shared with other developers; best of 3 (time.perf_counter), each "
+                   "repeat on a fresh rotor (ROSS caches run_modal per rotor)",
         "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
-        "load_average_before": os.getloadavg(),
+        "load_average_before": load_before,
         "campbell_rotor_example_51_speeds": {
             "call": "rotor_example().run_campbell(np.linspace(0, 10000, 51) * pi / 30)  "
                     "(frequencies=6: run_modal(num_modes=16) per speed, ARPACK, MAC tracking)",
-            "best_s": t_campbell, "per_speed_ms": 1e3 * t_campbell / 51,
+            "best_s": min(t_campbell), "runs_s": t_campbell,
+            "per_speed_ms": 1e3 * min(t_campbell) / 51,
+            "first_call_in_process_s": first_campbell,
         },
         "unbalance_response_rotor_example_1000_speeds": {
-            "call": "rotor_example().run_unbalance_response(2, 1e-4, 0, "
+            "call": "rotor_example().run_unbalance_response([2], [1e-4], [0], "
                     "np.linspace(0, 10000, 1000) * pi / 30)",
-            "best_s": t_unb, "per_speed_ms": 1e3 * t_unb / 1000,
+            "best_s": min(t_unb), "runs_s": t_unb,
+            "per_speed_ms": 1e3 * min(t_unb) / 1000,
+            "first_call_in_process_s": first_unb,
         },
+        "load_average_after": os.getloadavg(),
     }
-    data["load_average_after"] = os.getloadavg()
+    return data
+
+
+def write_timing(data):
     with open(os.path.join(HERE, "timing.json"), "w") as f:
         json.dump(data, f, indent=1)
     print(json.dumps(data, indent=1))
@@ -286,7 +303,7 @@ def main():
         r, u = stepped_rotor()
         reference("stepped_rotor.json", r, u, UNBALANCE_GRID_RPM)
     if args.timing or args.only_timing:
-        timing()
+        write_timing(timing())
 
 
 if __name__ == "__main__":
