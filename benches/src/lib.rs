@@ -155,3 +155,49 @@ pub fn fig14_ode_solvers(
         1e-12,
     )
 }
+
+/// The bare eigenvalue loop of the Campbell diagram, the reference of `campbell_1301_speeds`:
+/// per speed the model at that speed, its matrices, `A = [[0, I], [-M^-1 K, -M^-1 G]]` and its
+/// eigenvalues by the small kernel (no eigenvectors, no whirl, no sorting, no tracking), one
+/// thread. Returns the sum of the positive imaginary parts (so nothing is optimised away).
+pub fn bare_campbell_eigenvalues(model: &dyn Model, speeds: &[f64]) -> f64 {
+    use faer::Mat;
+    use whirl_core::analysis::small_eigen::eigenvalues_in_place;
+    use whirl_core::solver::lu::{lu_factor_in_place, lu_solve_in_place};
+    let n = model.ndof();
+    let n2 = 2 * n;
+    let (mut m, mut g, mut k) = (Mat::zeros(n, n), Mat::zeros(n, n), Mat::zeros(n, n));
+    let (mut m_lu, mut piv, mut col) = (vec![0.0; n * n], vec![0; n], vec![0.0; n]);
+    let (mut a, mut wr, mut wi) = (vec![0.0; n2 * n2], vec![0.0; n2], vec![0.0; n2]);
+    let mut sum = 0.0;
+    for &w in speeds {
+        let at = model.at_speed(w);
+        at.mass(0.0, m.as_mut());
+        at.gyroscopic(0.0, g.as_mut());
+        at.stiffness(0.0, k.as_mut());
+        for i in 0..n {
+            for j in 0..n {
+                m_lu[i * n + j] = m[(i, j)];
+            }
+        }
+        lu_factor_in_place(&mut m_lu, n, &mut piv).expect("M regular");
+        a.fill(0.0);
+        for i in 0..n {
+            a[i * n2 + n + i] = 1.0;
+        }
+        for (b, off) in [(&k, 0), (&g, n)] {
+            for j in 0..n {
+                for i in 0..n {
+                    col[i] = b[(i, j)];
+                }
+                lu_solve_in_place(&m_lu, n, &piv, &mut col);
+                for i in 0..n {
+                    a[(n + i) * n2 + off + j] = -col[i];
+                }
+            }
+        }
+        eigenvalues_in_place(&mut a, n2, &mut wr, &mut wi).expect("QR converges");
+        sum += wi.iter().filter(|v| **v > 0.0).sum::<f64>();
+    }
+    sum
+}

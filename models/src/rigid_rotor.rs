@@ -33,9 +33,9 @@ use faer::MatMut;
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
-    excitation_field, units, BaseMotion, BearingLaw, Connection, Connections, DenseMut, Error,
-    Excitation, HarmonicLoad, LoadList, Model, ModelConfig, OutputPoint, Parameter,
-    RestraintWording, Result, Rotor, StationMap, WhirlPair,
+    excitation_field, units, BaseMotion, BearingLaw, BearingStiffness, Connection, Connections,
+    DenseMut, Error, Excitation, HarmonicLoad, LoadList, Model, ModelConfig, OutputPoint,
+    Parameter, RestraintWording, Result, Rotor, StationMap, WhirlPair,
 };
 
 /// Number of DOFs of the rigid rotor.
@@ -842,6 +842,48 @@ impl Rotor for RigidRotor {
         fc[..2].copy_from_slice(&[f * ea, f * eb]);
         fs[..2].copy_from_slice(&[-f * eb * speed.signum(), f * ea * speed.signum()]);
         true
+    }
+
+    /// Each bearing's `k_xx`, `k_yy` at the model's speed (a nonlinear law's linear part).
+    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+        self.bearings
+            .iter()
+            .zip(&self.connections)
+            .map(|(b, c)| {
+                let k = c.law().coefficients(self.speed).k;
+                BearingStiffness {
+                    name: b.name.clone(),
+                    k_xx: k[0][0],
+                    k_yy: k[1][1],
+                }
+            })
+            .collect()
+    }
+
+    /// Every bearing a linear law `k` in x and y, no damping, no cross-coupling, its axial
+    /// stiffness kept (the law's `k_zz` at the model's speed, so z stays restrained).
+    /// `None` for `k` not finite and positive.
+    fn with_isotropic_bearings(&self, k: f64) -> Option<Box<dyn Model>> {
+        if !(k.is_finite() && k > 0.0) {
+            return None;
+        }
+        let mut connections = Connections::new();
+        for (b, c) in self.bearings.iter().zip(&self.connections) {
+            let kz = c.law().coefficients(self.speed).k[2][2];
+            connections.push(Connection::new(
+                b.name.clone(),
+                BearingStation(b.position),
+                Box::new(crate::bearing::linear::Linear {
+                    k: crate::bearing::Coefficients::Diagonal([k, k, kz]),
+                    c: crate::bearing::Coefficients::default(),
+                }),
+            ));
+        }
+        let mut r = self.clone();
+        r.connections = connections;
+        r.nonlinear = false;
+        r.assemble();
+        Some(Box::new(r))
     }
 
     fn whirl_pairs(&self) -> Vec<WhirlPair> {

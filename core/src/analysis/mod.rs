@@ -2,6 +2,8 @@
 //!
 //! - [`campbell`]: eigenvalues of the first-order state matrix, natural frequencies, damping
 //!   ratios, forward/backward whirl, swept over rotor speed.
+//! - [`critical_map`]: synchronous critical speeds of the undamped rotor (the undamped
+//!   critical speed map).
 //! - [`harmonic`]: steady-state response to harmonic loads, one complex solve per frequency
 //!   (Eq. 46-47), superposed.
 //! - [`sweep`]: frequency-response sweeps `A_max / X0` of every orbit point (Figs. 7-9).
@@ -10,6 +12,9 @@
 //! reports what was dropped.
 
 pub mod campbell;
+#[doc(hidden)]
+pub mod chain_rotor;
+pub mod critical_map;
 pub mod harmonic;
 pub mod small_eigen;
 pub mod sweep;

@@ -18,6 +18,18 @@
 
 /// Balances `a` (row-major, `n x n`) in place by a diagonal similarity with powers of 2.
 pub fn balance_in_place(a: &mut [f64], n: usize) {
+    balance(a, n, None);
+}
+
+/// [`balance_in_place`], recording the similarity: `a` becomes `D^-1 a D` with
+/// `D = diag(scale)` (`scale`, length n, overwritten), so an eigenvector `v` of the balanced
+/// matrix is `D v` for the original.
+pub fn balance_in_place_scaled(a: &mut [f64], n: usize, scale: &mut [f64]) {
+    scale[..n].fill(1.0);
+    balance(a, n, Some(scale));
+}
+
+fn balance(a: &mut [f64], n: usize, mut scale: Option<&mut [f64]>) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
     let mut done = false;
@@ -52,6 +64,9 @@ pub fn balance_in_place(a: &mut [f64], n: usize) {
                     }
                     for j in 0..n {
                         a[j * n + i] *= f;
+                    }
+                    if let Some(d) = scale.as_deref_mut() {
+                        d[i] *= f;
                     }
                 }
             }
