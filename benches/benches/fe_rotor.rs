@@ -7,6 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use whirl_core::analysis::campbell::{campbell, CampbellParams};
 use whirl_core::analysis::harmonic::{HarmonicWork, LinearMatrices};
+use whirl_core::analysis::unbalance::unbalance_response;
 use whirl_core::{units, Model};
 use whirl_validation::fe_ross;
 
@@ -49,8 +50,14 @@ fn bench_unbalance(c: &mut Criterion) {
     let speeds = speeds(1000);
     let mut g = c.benchmark_group("fe_unbalance");
     g.sample_size(20);
+    // The bare solves, one after another.
     g.bench_function("rotor_example_1000_speeds", |b| {
         b.iter(|| unbalance_sweep(model.as_ref(), &speeds))
+    });
+    // The analysis as `type = "unbalance_response"` runs it: parallel over speeds, the response
+    // at the example's three probes, and a stability check (eigenvalues) at every speed.
+    g.bench_function("analysis_rotor_example_1000_speeds", |b| {
+        b.iter(|| unbalance_response(model.as_ref(), &speeds).unwrap())
     });
     g.finish();
 }

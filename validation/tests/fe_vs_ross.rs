@@ -4,8 +4,8 @@
 //! `validation/data/ross/ross_reference.py` (its numbers in `rotor_example.json` and
 //! `stepped_rotor.json`, its conventions in `validation/data/ross/README.md`); whirl's side is
 //! built from `examples/fe_ross_rotor_example.toml` and `examples/fe_stepped_rotor.toml` and
-//! goes through the library: `campbell::modes` for frequencies, damping and whirl, the state
-//! matrix of `LinearMatrices` (faer's eigendecomposition) for the mode shapes,
+//! goes through the library: `campbell::modes` for frequencies, log decrements and whirl,
+//! `campbell::mode_shapes` for the eigenvectors,
 //! `Rotor::unbalance_load_into` and `LinearMatrices::solve` for the unbalance response, and the
 //! `unbalance_response` analysis (issue 15) with a probe at every node.
 //!
@@ -14,11 +14,9 @@
 //! relative on frequencies, log decrements and complex unbalance amplitudes, MAC > 0.999 (the
 //! issue's bounds; the measured differences are printed with `--nocapture`).
 
-use faer::linalg::solvers::Solve;
-use faer::Mat;
 use serde_json::Value;
 use std::f64::consts::PI;
-use whirl_core::analysis::campbell::{modes, CampbellParams, Whirl};
+use whirl_core::analysis::campbell::{mode_shapes, modes, CampbellParams, Whirl};
 use whirl_core::analysis::harmonic::LinearMatrices;
 use whirl_core::analysis::unbalance::unbalance_response;
 use whirl_core::{units, Model};
@@ -98,7 +96,8 @@ fn check_modes(example: &str, json: &str) {
                 m.frequency_hz,
                 f_r[i]
             );
-            let ld = log_dec(m.damping_ratio);
+            let ld = m.log_dec;
+            assert!((ld - log_dec(m.damping_ratio)).abs() <= 1e-12 * ld.abs().max(1.0));
             let err = (ld - ld_r[i]).abs();
             worst_ld = worst_ld.max(err / ld_r[i].abs().max(1e-3));
             assert!(
@@ -141,36 +140,6 @@ fn stepped_rotor_modes_match_ross() {
     check_modes(fe_ross::STEPPED_ROTOR, "stepped_rotor.json");
 }
 
-/// The displacement part of the eigenvector of `lambda = re + i im`: the null vector of the
-/// quadratic pencil `P = lambda^2 M + lambda (C + G) + K`, by two steps of inverse iteration on
-/// its real 2n x 2n form `[[Re P, -Im P], [Im P, Re P]]` (faer's LU), lambda from the library's
-/// `campbell::modes`. (faer's dense eigendecomposition of the unbalanced 2n x 2n state matrix
-/// gave the stepped rotor's eigenvalues to only 1.5e-6.)
-fn eigenvector(lm: &LinearMatrices, re: f64, im: f64) -> Vec<(f64, f64)> {
-    let n = lm.m.nrows();
-    // A relative 1e-12 off the eigenvalue keeps the LU's pivots finite.
-    let (re, im) = (re * (1.0 + 1e-12), im * (1.0 + 1e-12));
-    let (l2r, l2i) = (re * re - im * im, 2.0 * re * im);
-    let pr = Mat::<f64>::from_fn(n, n, |i, j| {
-        l2r * lm.m[(i, j)] + re * lm.d[(i, j)] + lm.k[(i, j)]
-    });
-    let pi = Mat::<f64>::from_fn(n, n, |i, j| l2i * lm.m[(i, j)] + im * lm.d[(i, j)]);
-    let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => pr[(i, j)],
-        (true, false) => -pi[(i, j - n)],
-        (false, true) => pi[(i - n, j)],
-        (false, false) => pr[(i - n, j - n)],
-    });
-    let lu = a.partial_piv_lu();
-    let mut x = Mat::<f64>::from_fn(2 * n, 1, |i, _| 1.0 + 0.1 * i as f64);
-    for _ in 0..2 {
-        x = lu.solve(&x);
-        let norm = (0..2 * n).map(|i| x[(i, 0)].powi(2)).sum::<f64>().sqrt();
-        x = Mat::<f64>::from_fn(2 * n, 1, |i, _| x[(i, 0)] / norm);
-    }
-    (0..n).map(|i| (x[(i, 0)], x[(n + i, 0)])).collect()
-}
-
 /// `|u^H v|^2 / (u^H u v^H v)`.
 fn mac(u: &[(f64, f64)], v: &[(f64, f64)]) -> f64 {
     let (mut re, mut im, mut uu, mut vv) = (0.0, 0.0, 0.0, 0.0);
@@ -198,19 +167,17 @@ fn check_shapes(example: &str, json: &str) {
         };
         let rpm = entry["speed_rpm"].as_f64().unwrap();
         let model = base.at_speed(units::rpm_to_rad_s(rpm));
-        let ours = modes(model.as_ref(), &CampbellParams::default()).unwrap();
-        let lm = LinearMatrices::of(model.as_ref());
+        let ours = mode_shapes(model.as_ref(), &CampbellParams::default()).unwrap();
         for (i, shape) in shapes.as_array().unwrap().iter().enumerate() {
             let f_r = shape["frequency_hz"].as_f64().unwrap();
-            let (f, zeta) = (ours[i].frequency_hz, ours[i].damping_ratio);
+            let f = ours[i].mode.frequency_hz;
             assert!(
                 (f - f_r).abs() <= 1e-6 * f_r,
                 "{example} at {rpm} rpm, mode {}: {f} Hz, ROSS {f_r} Hz",
                 i + 1
             );
-            let im = 2.0 * PI * f;
-            let v = eigenvector(&lm, -zeta * im / (1.0 - zeta * zeta).sqrt(), im);
-            let ours_lat: Vec<(f64, f64)> = dofs.iter().map(|&d| v[d]).collect();
+            let v = &ours[i].shape;
+            let ours_lat: Vec<(f64, f64)> = dofs.iter().map(|&d| (v[d].re, v[d].im)).collect();
             let theirs = complex(&shape["lateral_vector"]);
             let m = mac(&ours_lat, &theirs);
             worst = worst.min(m);
