@@ -229,10 +229,16 @@ def reference(name, rotor, unbalance, grid):
         json.dump(data, f, default=lambda o: o.item())
 
 
+CPU = []  # process CPU seconds of each timed call (all threads), beside the wall time
+
+
 def timed(f):
+    c0 = time.process_time()
     t0 = time.perf_counter()
     f()
-    return time.perf_counter() - t0
+    t = time.perf_counter() - t0
+    CPU.append(time.process_time() - c0)
+    return t
 
 
 def timing():
@@ -256,8 +262,12 @@ def timing():
     load_before = os.getloadavg()
     first_campbell = timed(campbell)
     first_unb = timed(unbalance)
+    del CPU[:]
     t_campbell = [timed(campbell) for _ in range(3)]
+    cpu_campbell = min(CPU)
+    del CPU[:]
     t_unb = [timed(unbalance) for _ in range(3)]
+    cpu_unb = min(CPU)
     data = {
         "ross_version": rs.__version__,
         "numpy_version": np.__version__,
@@ -272,6 +282,7 @@ def timing():
                     "(frequencies=6: run_modal(num_modes=16) per speed, ARPACK, MAC tracking)",
             "best_s": min(t_campbell), "runs_s": t_campbell,
             "per_speed_ms": 1e3 * min(t_campbell) / 51,
+            "best_cpu_s": cpu_campbell,
             "first_call_in_process_s": first_campbell,
         },
         "unbalance_response_rotor_example_1000_speeds": {
@@ -279,6 +290,7 @@ def timing():
                     "np.linspace(0, 10000, 1000) * pi / 30)",
             "best_s": min(t_unb), "runs_s": t_unb,
             "per_speed_ms": 1e3 * min(t_unb) / 1000,
+            "best_cpu_s": cpu_unb,
             "first_call_in_process_s": first_unb,
         },
         "load_average_after": os.getloadavg(),
