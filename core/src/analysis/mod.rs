@@ -2,17 +2,25 @@
 //!
 //! - [`campbell`]: eigenvalues of the first-order state matrix, natural frequencies, damping
 //!   ratios, forward/backward whirl, swept over rotor speed.
+//! - [`critical_map`]: synchronous critical speeds of the undamped rotor (the undamped
+//!   critical speed map).
 //! - [`harmonic`]: steady-state response to harmonic loads, one complex solve per frequency
 //!   (Eq. 46-47), superposed.
 //! - [`sweep`]: frequency-response sweeps `A_max / X0` of every orbit point (Figs. 7-9).
+//! - [`unbalance`]: unbalance response against speed (Bode, polar) and the API 684 figures of its
+//!   peaks (critical speed, amplification factor, separation margins).
 //!
 //! Each applies to the time-invariant linear part of a model; [`linear_part`] fetches it and
 //! reports what was dropped.
 
 pub mod campbell;
+#[doc(hidden)]
+pub mod chain_rotor;
+pub mod critical_map;
 pub mod harmonic;
 pub mod small_eigen;
 pub mod sweep;
+pub mod unbalance;
 
 use crate::{Error, Model, Result};
 
