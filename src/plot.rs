@@ -165,6 +165,8 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Logarithmic y axis (points with y <= 0 are left out).
     pub log_y: bool,
+    /// Logarithmic x axis (points with x <= 0 are left out).
+    pub log_x: bool,
     /// Same scale on both axes (orbits): the ranges are widened to match the pixel aspect.
     pub equal_aspect: bool,
     pub legend: Legend,
@@ -185,6 +187,7 @@ impl Panel {
             x_range: None,
             y_range: None,
             log_y: false,
+            log_x: false,
             equal_aspect: false,
             legend: Legend::UpperRight,
             series: Vec::new(),
@@ -306,7 +309,10 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     let mut yr = (f64::INFINITY, f64::NEG_INFINITY);
     for s in &panel.series {
         for &(x, y) in &s.points {
-            if !(x.is_finite() && y.is_finite()) || (panel.log_y && y <= 0.0) {
+            if !(x.is_finite() && y.is_finite())
+                || (panel.log_y && y <= 0.0)
+                || (panel.log_x && x <= 0.0)
+            {
                 continue;
             }
             xr = (xr.0.min(x), xr.1.max(x));
@@ -326,7 +332,7 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
             (r.0 - d, r.0 + d)
         }
     };
-    let xr = fix(xr, false);
+    let xr = fix(xr, panel.log_x);
     let mut yr = fix(yr, panel.log_y);
     if panel.log_y {
         // A decade of headroom is too much; a factor of 2 keeps the peaks off the frame.
@@ -368,7 +374,7 @@ fn draw_panel<DB: DrawingBackend>(
     }
     let margin = 12;
     let (xl, yl) = (50, 80);
-    if panel.equal_aspect && !panel.log_y {
+    if panel.equal_aspect && !panel.log_y && !panel.log_x {
         let (w, h) = area.dim_in_pixel();
         let pw = (w as f64 - yl as f64 - 2.0 * margin as f64).max(1.0);
         let ph = (h as f64 - xl as f64 - 2.0 * margin as f64 - 30.0).max(1.0);
@@ -387,7 +393,17 @@ fn draw_panel<DB: DrawingBackend>(
     if panel.legend == Legend::Outside {
         builder.margin_right(OUTSIDE_LEGEND_WIDTH + margin);
     }
-    let entries = if panel.log_y {
+    let entries = if panel.log_x && panel.log_y {
+        let chart = builder
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(plot_error)?;
+        fill_chart(chart, panel, raster)?
+    } else if panel.log_x {
+        let chart = builder
+            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+            .map_err(plot_error)?;
+        fill_chart(chart, panel, raster)?
+    } else if panel.log_y {
         let chart = builder
             .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
             .map_err(plot_error)?;
@@ -444,13 +460,15 @@ fn draw_outside_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-fn fill_chart<'a, DB, Y>(
-    mut chart: ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
+fn fill_chart<'a, DB, X, Y>(
+    mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
     panel: &Panel,
     raster: bool,
 ) -> Result<Vec<LegendEntry>>
 where
     DB: DrawingBackend + 'a,
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64>
+        + plotters::coord::ranged1d::ValueFormatter<f64>,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>
         + plotters::coord::ranged1d::ValueFormatter<f64>,
 {
@@ -482,7 +500,9 @@ where
             .points
             .iter()
             .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || *y > 0.0))
+            .filter(|(x, y)| {
+                x.is_finite() && y.is_finite() && (!log || *y > 0.0) && (!panel.log_x || *x > 0.0)
+            })
             .collect();
         let style = ShapeStyle::from(&s.color).stroke_width(s.width);
         let color = s.color;

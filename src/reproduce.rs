@@ -347,7 +347,13 @@ mod tests {
         let names: Vec<&str> = r.report.files.iter().map(|f| f.name.as_str()).collect();
         assert_eq!(
             names,
-            ["campbell.csv", "summary.json", "table2.csv", "table3.csv"]
+            [
+                "campbell.csv",
+                "campbell_long.csv",
+                "summary.json",
+                "table2.csv",
+                "table3.csv"
+            ]
         );
     }
 

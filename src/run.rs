@@ -325,7 +325,7 @@ mod tests {
         let e = check_output(1, &a, &output(&[("h_extra.csv", "a\n1\n")]), &PLOTS).unwrap_err();
         assert!(
             e.to_string().starts_with(
-                "analyses[1] (\"h\"): produced h_extra.csv, which is not among the files it declares (h.csv, h.svg, h.png)"
+                "analyses[1] (\"h\"): produced h_extra.csv, which is not among the files it declares (h.csv, h_long.csv, h.svg, h.png, h_stability.svg, h_stability.png)"
             ),
             "{e}"
         );

@@ -105,6 +105,9 @@ fn paper_fig7_runs_and_writes_the_contract() {
             "campbell.csv",
             "campbell.png",
             "campbell.svg",
+            "campbell_long.csv",
+            "campbell_stability.png",
+            "campbell_stability.svg",
             "summary.json",
             "sweep.csv",
             "sweep.png",
@@ -120,6 +123,7 @@ fn paper_fig7_runs_and_writes_the_contract() {
         .chain((1..=5).map(|k| format!("f{k}_hz")))
         .chain((1..=5).map(|k| format!("whirl_{k}")))
         .chain((1..=5).map(|k| format!("zeta_{k}")))
+        .chain((1..=5).map(|k| format!("log_dec_{k}")))
         .collect();
     assert_eq!(h, expected);
     assert_eq!(rows.len(), 14);
@@ -179,7 +183,10 @@ fn paper_fig7_runs_and_writes_the_contract() {
     let c = &s["analyses"]["campbell"];
     assert_eq!(c["type"], "campbell");
     assert!(c["wall_time_s"].as_f64().expect("wall time") >= 0.0);
-    let crit = c["critical_speeds"].as_array().expect("critical speeds");
+    // The rotor's only 1x crossing below 1300 rpm is backward: not a critical speed (unbalance
+    // excites forward whirl), listed apart.
+    assert_eq!(c["critical_speeds"], serde_json::json!([]));
+    let crit = c["other_1x_crossings"].as_array().expect("1x crossings");
     assert_eq!(crit.len(), 1);
     assert_eq!(crit[0]["whirl"], "backward");
     let rpm = crit[0]["speed_rpm"].as_f64().expect("rpm");
@@ -231,9 +238,12 @@ fn paper_fig7_runs_and_writes_the_contract() {
         assert!(svg.contains(label), "{label}");
     }
 
-    // The terminal report names the critical speed.
+    // The terminal report names the backward crossing, as not excited by unbalance.
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("crosses 1x at 648.59 rpm"), "{stdout}");
+    assert!(
+        stdout.contains("not excited by unbalance: mode 1 (backward whirl) at 648.59 rpm"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -255,6 +265,9 @@ fn no_arguments_reproduces_tables_2_and_3() {
             "campbell.csv",
             "campbell.png",
             "campbell.svg",
+            "campbell_long.csv",
+            "campbell_stability.png",
+            "campbell_stability.svg",
             "summary.json",
             "table2.csv",
             "table3.csv"
@@ -350,7 +363,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "analyses[1].type",
                 "sweep",
                 "analyses",
-                "campbell, frequency_response, harmonic_balance, harmonic_response, rapier_crosscheck, time_response",
+                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, rapier_crosscheck, time_response",
             ),
         ),
         (
@@ -809,19 +822,28 @@ fn a_rerun_removes_the_files_of_the_previous_summary_it_does_not_write() {
             "a.csv",
             "a.png",
             "a.svg",
+            "a_long.csv",
+            "a_stability.png",
+            "a_stability.svg",
             "b.csv",
             "b.png",
             "b.svg",
+            "b_long.csv",
+            "b_stability.png",
+            "b_stability.svg",
             "mine.txt",
             "summary.json"
         ]
     );
     // Without b and without plots: b's files and a's plots go, the user's file stays.
     run(&with_analyses(&[("a", CAMPBELL)]), &["--no-plots"]);
-    assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+    assert_eq!(
+        files_in(&out_dir),
+        ["a.csv", "a_long.csv", "mine.txt", "summary.json"]
+    );
     let top: Vec<String> =
         serde_json::from_value(summary_of(&out_dir)["files"].clone()).expect("files");
-    assert_eq!(top, ["a.csv"]);
+    assert_eq!(top, ["a.csv", "a_long.csv"]);
     // A forged summary that lists paths outside the directory removes nothing there.
     let outside = dir.path().join("victim.csv");
     std::fs::write(&outside, "x\n").expect("write");
@@ -832,7 +854,10 @@ fn a_rerun_removes_the_files_of_the_previous_summary_it_does_not_write() {
     .expect("write");
     run(&with_analyses(&[("a", CAMPBELL)]), &["--no-plots"]);
     assert!(outside.exists());
-    assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+    assert_eq!(
+        files_in(&out_dir),
+        ["a.csv", "a_long.csv", "mine.txt", "summary.json"]
+    );
     // A FIFO in place of summary.json is not read (that would block) but replaced.
     #[cfg(unix)]
     {
@@ -846,7 +871,10 @@ fn a_rerun_removes_the_files_of_the_previous_summary_it_does_not_write() {
         assert!(std::fs::symlink_metadata(out_dir.join("summary.json"))
             .expect("summary")
             .is_file());
-        assert_eq!(files_in(&out_dir), ["a.csv", "mine.txt", "summary.json"]);
+        assert_eq!(
+            files_in(&out_dir),
+            ["a.csv", "a_long.csv", "mine.txt", "summary.json"]
+        );
     }
 }
 

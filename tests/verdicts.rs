@@ -263,10 +263,17 @@ fn negative_speeds_have_mirrored_critical_speeds() {
             + &format!("\n[[analyses]]\nname = \"c\"\ntype = \"campbell\"\nspeeds_rpm = {range}\n");
         let (out, s, _dir) = run(&text);
         assert_eq!(out.status.code(), Some(0));
-        s["analyses"]["c"]["critical_speeds"]
-            .as_array()
-            .unwrap()
-            .clone()
+        // Every 1x crossing, forward (critical speeds) and backward.
+        let c = &s["analyses"]["c"];
+        let mut all = c["critical_speeds"].as_array().unwrap().clone();
+        all.extend(c["other_1x_crossings"].as_array().unwrap().iter().cloned());
+        all.sort_by(|a, b| {
+            a["speed_rpm"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["speed_rpm"].as_f64().unwrap())
+        });
+        all
     };
     let pos = crit("{ start = 100.0, stop = 3000.0, step = 100.0 }");
     let neg = crit("{ start = -3000.0, stop = -100.0, step = 100.0 }");
@@ -279,7 +286,8 @@ fn negative_speeds_have_mirrored_critical_speeds() {
         );
         assert!((sp + sn).abs() < 1e-5, "{p} / {n}");
         assert_eq!(p["whirl"], n["whirl"], "{p} / {n}");
-        assert_eq!(p["mode"], n["mode"]);
+        // (Mode numbers are tracked from each run's first speed, 100 and -3000 rpm: they
+        // need not agree.)
         assert!((p["frequency_hz"].as_f64().unwrap() - sp / 60.0).abs() < 1e-9);
         assert!((n["frequency_hz"].as_f64().unwrap() - sp / 60.0).abs() < 1e-7);
     }

@@ -1,34 +1,47 @@
-//! `type = "campbell"`: natural frequencies, damping ratios and whirl directions over rotor
-//! speed, and the critical speeds where a mode crosses the synchronous (1x) line.
+//! `type = "campbell"`: natural frequencies, damping ratios, log decrements and whirl
+//! directions over rotor speed, with the modes tracked across speeds, the critical speeds where
+//! a forward mode crosses the synchronous (1x) line, and the unstable modes.
 //!
-//! The numerics are [`whirl_core::analysis::campbell`] (eigenvalues of the first-order state
-//! matrix, spec section 4). A critical speed is a root of `f_k(rpm) - |rpm| / 60` for the k-th
-//! mode (ascending frequency): bracketed between two listed speeds, then refined by bisection
-//! with fresh eigen-solves to 1e-6 rpm, so it does not depend on the speed step. Eigenvalues
-//! with a positive real part are listed in `summary.json` (`unstable`) and warned about.
+//! The numerics are [`whirl_core::analysis::campbell`] (eigenvalues and eigenvectors of the
+//! first-order state matrix, spec section 4; modes matched speed to speed by the MAC of their
+//! eigenvectors, so a mode keeps its number and colour where frequencies cross). A 1x crossing
+//! is a root of `f_k(rpm) - |rpm| / 60` for tracked mode k: bracketed between two listed
+//! speeds, then refined by bisection with fresh eigen-solves (the mode followed by MAC) to
+//! 1e-6 rpm, so it does not depend on the speed step. Unbalance excites forward synchronous
+//! whirl: the forward crossings are the critical speeds (`critical_speeds`), the backward ones
+//! are listed apart (`other_1x_crossings`). Eigenvalues with a positive real part are listed in
+//! `summary.json` (`unstable`, and per mode `unstable_modes`) and warned about.
 //!
-//! Outputs: `<name>.csv` with `speed_rpm, f1_hz..fN_hz, whirl_1..whirl_N, zeta_1..zeta_N`;
-//! `<name>.svg`/`.png`, the Campbell diagram (rpm vs Hz, the 1x line, forward and backward
-//! whirl marked, critical speeds circled).
+//! Outputs: `<name>.csv` with `speed_rpm, f1_hz..fN_hz, whirl_1..whirl_N, zeta_1..zeta_N,
+//! log_dec_1..log_dec_N` (tracked modes); `<name>_long.csv` with `speed_rpm, mode,
+//! frequency_hz, whirl, zeta, log_dec, stability`; `<name>.svg`/`.png`, the Campbell diagram
+//! (rpm vs Hz, one colour per tracked mode, the 1x line, forward and backward whirl marked,
+//! critical speeds circled, backward crossings crossed); `<name>_stability.svg`/`.png`, the
+//! stability map (log decrement vs rpm in the same colours).
 
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
-use whirl_core::analysis::campbell::{campbell, modes, CampbellParams, Instability, Mode, Whirl};
+use whirl_core::analysis::campbell::{
+    campbell, mac, mode_shapes, CampbellParams, Instability, Mode, ModeShape, Whirl,
+};
 use whirl_core::{units, Model, Result, Values};
 
-/// Natural frequencies (Hz), damping ratios and forward/backward whirl versus rotor speed, and the
-/// critical speeds where a mode crosses the 1x line. Writes <name>.csv (speed_rpm, f1_hz..fN_hz,
-/// whirl_1..whirl_N, zeta_1..zeta_N) and the Campbell diagram.
+/// Natural frequencies (Hz), damping ratios, log decrements and forward/backward whirl versus rotor
+/// speed, modes tracked across speeds by MAC; critical speeds (forward modes on the 1x line),
+/// backward 1x crossings apart, unstable modes flagged. Writes <name>.csv (speed_rpm,
+/// f1_hz..fN_hz, whirl_1..whirl_N, zeta_1..zeta_N, log_dec_1..log_dec_N), <name>_long.csv
+/// (speed_rpm, mode, frequency_hz, whirl, zeta, log_dec, stability), the Campbell diagram and the
+/// stability map (<name>_stability).
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Campbell {
     /// names the output files and the summary entry
     pub name: String,
     /// rotor speeds: a list [0.0, 100.0] or a range { start, stop, step } (at most 1e7 points;
-    /// about 2.4 kB each against --max-output-mb)
+    /// about 5 kB each against --max-output-mb)
     #[schemars(extend("x-unit" = "rpm"))]
     pub speeds_rpm: Values,
     /// keep the bearing damping (damped natural frequencies); false gives the undamped ones (the
@@ -44,52 +57,84 @@ fn default_damped() -> bool {
 /// A crossing of a mode with the 1x line.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CriticalSpeed {
-    /// 1-based mode number (ascending frequency).
+    /// 1-based tracked mode number ([`whirl_core::analysis::campbell::Campbell::tracked`]).
     pub mode: usize,
     pub whirl: Whirl,
     pub speed_rpm: f64,
     pub frequency_hz: f64,
 }
 
-/// The modes at `rpm` of the model's time-invariant part.
-fn modes_at(base: &dyn Model, rpm: f64, params: &CampbellParams) -> Result<Vec<Mode>> {
-    modes(base.at_speed(units::rpm_to_rad_s(rpm)).as_ref(), params)
+/// The eigenvector of the mode of `shapes` nearest to `reference` by MAC (or, without a
+/// reference, nearest in frequency to `f_hz`).
+fn pick<'a>(
+    shapes: &'a [ModeShape],
+    reference: Option<&(Vec<f64>, Vec<f64>)>,
+    f_hz: f64,
+) -> Option<&'a ModeShape> {
+    let score = |m: &ModeShape| match reference {
+        Some((r, i)) => {
+            let (br, bi) = parts(&m.shape);
+            mac(r, i, &br, &bi)
+        }
+        None => -(m.mode.frequency_hz - f_hz).abs(),
+    };
+    shapes.iter().max_by(|a, b| score(a).total_cmp(&score(b)))
 }
 
-/// Critical speeds: roots of `f_k(rpm) - rpm/60` bracketed by consecutive entries of
-/// `speeds_rpm`, refined by bisection.
+fn parts(v: &[whirl_core::faer::c64]) -> (Vec<f64>, Vec<f64>) {
+    (
+        v.iter().map(|z| z.re).collect(),
+        v.iter().map(|z| z.im).collect(),
+    )
+}
+
+/// The modes at `rpm` of the model's time-invariant part, with their eigenvectors.
+fn shapes_at(base: &dyn Model, rpm: f64, params: &CampbellParams) -> Result<Vec<ModeShape>> {
+    mode_shapes(base.at_speed(units::rpm_to_rad_s(rpm)).as_ref(), params)
+}
+
+/// Every crossing of a tracked mode with the 1x line: roots of `f_k(rpm) - |rpm|/60`
+/// bracketed by consecutive entries of `speeds_rpm`, refined by bisection with fresh
+/// eigen-solves (the mode followed by MAC inside the bracket) to 1e-6 rpm; the whirl is the
+/// mode's at the root.
 pub fn critical_speeds(
     base: &dyn Model,
     speeds_rpm: &[f64],
-    table: &[Vec<Mode>],
+    tracked: &[Vec<Option<Mode>>],
     params: &CampbellParams,
 ) -> Result<Vec<CriticalSpeed>> {
-    let nmodes = table.iter().map(Vec::len).max().unwrap_or(0);
+    let nmodes = tracked.first().map_or(0, Vec::len);
     // The 1x line is |rpm| / 60 (a negative speed spins the other way, at the same rate).
-    let g = |ms: &[Mode], k: usize, rpm: f64| ms.get(k).map(|m| m.frequency_hz - rpm.abs() / 60.0);
+    let g = |row: &[Option<Mode>], k: usize, rpm: f64| {
+        row[k].as_ref().map(|m| m.frequency_hz - rpm.abs() / 60.0)
+    };
     let mut out = Vec::new();
     for k in 0..nmodes {
         for i in 0..speeds_rpm.len().saturating_sub(1) {
             let (a, b) = (speeds_rpm[i], speeds_rpm[i + 1]);
-            let (Some(ga), Some(gb)) = (g(&table[i], k, a), g(&table[i + 1], k, b)) else {
+            let (Some(ga), Some(gb)) = (g(&tracked[i], k, a), g(&tracked[i + 1], k, b)) else {
                 continue;
             };
             // Exact zeros count at their own speed (once); sign changes are bisected.
             let last = i + 2 == speeds_rpm.len();
-            let rpm = if ga == 0.0 {
-                a
+            let fa = tracked[i][k].as_ref().map_or(0.0, |m| m.frequency_hz);
+            let root = if ga == 0.0 {
+                let ms = shapes_at(base, a, params)?;
+                pick(&ms, None, fa).map(|m| (a, m.mode.whirl))
             } else if gb == 0.0 {
                 if !last {
                     continue; // the next bracket records it as its `ga == 0`
                 }
-                b
+                let fb = tracked[i + 1][k].as_ref().map_or(0.0, |m| m.frequency_hz);
+                let ms = shapes_at(base, b, params)?;
+                pick(&ms, None, fb).map(|m| (b, m.mode.whirl))
             } else if (ga > 0.0) != (gb > 0.0) {
-                bisect(base, k, a, b, ga, gb, params)?
+                bisect(base, a, b, fa, ga, gb, params)?
             } else {
                 continue;
             };
-            let ms = modes_at(base, rpm, params)?;
-            let whirl = ms.get(k).map_or(table[i][k].whirl, |m| m.whirl);
+            let whirl = tracked[i][k].as_ref().map_or(Whirl::None, |m| m.whirl);
+            let (rpm, whirl) = root.unwrap_or((a + (b - a) * ga / (ga - gb), whirl));
             out.push(CriticalSpeed {
                 mode: k + 1,
                 whirl,
@@ -102,35 +147,75 @@ pub fn critical_speeds(
     Ok(out)
 }
 
-/// The root of `f_k(rpm) - rpm/60` in `[a, b]` (signs `ga`, `gb` differ), to 1e-6 rpm.
+/// The root of `f(rpm) - |rpm|/60` in `[a, b]` (signs `ga`, `gb` differ) of the mode of
+/// frequency `fa` at `a`, followed by MAC, to 1e-6 rpm, and its whirl there; `None` when
+/// the mode vanishes inside the bracket (overdamped).
 fn bisect(
     base: &dyn Model,
-    k: usize,
     a: f64,
     b: f64,
+    fa: f64,
     ga: f64,
-    gb: f64,
+    _gb: f64,
     params: &CampbellParams,
-) -> Result<f64> {
+) -> Result<Option<(f64, Whirl)>> {
+    let ms = shapes_at(base, a, params)?;
+    let Some(start) = pick(&ms, None, fa) else {
+        return Ok(None);
+    };
+    let mut reference = parts(&start.shape);
+    let mut whirl = start.mode.whirl;
     let (mut lo, mut hi, mut glo) = (a, b, ga);
     for _ in 0..60 {
         if (hi - lo).abs() < 1e-6 {
             break;
         }
         let mid = 0.5 * (lo + hi);
-        let ms = modes_at(base, mid, params)?;
-        match ms.get(k).map(|m| m.frequency_hz - mid.abs() / 60.0) {
-            Some(gm) if gm == 0.0 => return Ok(mid),
-            Some(gm) if (gm > 0.0) == (glo > 0.0) => {
-                lo = mid;
-                glo = gm;
-            }
-            Some(_) => hi = mid,
-            // The mode vanished inside the bracket (overdamped): interpolate linearly.
-            None => return Ok(a + (b - a) * ga / (ga - gb)),
+        let ms = shapes_at(base, mid, params)?;
+        let Some(m) = pick(&ms, Some(&reference), 0.0) else {
+            return Ok(None);
+        };
+        let gm = m.mode.frequency_hz - mid.abs() / 60.0;
+        whirl = m.mode.whirl;
+        if gm == 0.0 {
+            return Ok(Some((mid, whirl)));
+        }
+        if (gm > 0.0) == (glo > 0.0) {
+            lo = mid;
+            glo = gm;
+            reference = parts(&m.shape);
+        } else {
+            hi = mid;
         }
     }
-    Ok(0.5 * (lo + hi))
+    Ok(Some((0.5 * (lo + hi), whirl)))
+}
+
+/// Per tracked mode, the speeds where it is unstable (negative log decrement): `{ mode,
+/// whirl, from_rpm, to_rpm, speeds, min_log_dec }`, in the listed speeds' order.
+pub fn unstable_modes(speeds_rpm: &[f64], tracked: &[Vec<Option<Mode>>]) -> Vec<Value> {
+    let nmodes = tracked.first().map_or(0, Vec::len);
+    let mut out = Vec::new();
+    for k in 0..nmodes {
+        let at: Vec<(f64, &Mode)> = speeds_rpm
+            .iter()
+            .zip(tracked)
+            .filter_map(|(r, row)| row[k].as_ref().filter(|m| m.unstable).map(|m| (*r, m)))
+            .collect();
+        let Some(worst) = at.iter().min_by(|a, b| a.1.log_dec.total_cmp(&b.1.log_dec)) else {
+            continue;
+        };
+        out.push(json!({
+            "mode": k + 1,
+            "whirl": worst.1.whirl.name(),
+            "from_rpm": at.first().map(|a| a.0),
+            "to_rpm": at.last().map(|a| a.0),
+            "speeds": at.len(),
+            "min_log_dec": worst.1.log_dec,
+            "min_log_dec_rpm": worst.0,
+        }));
+    }
+    out
 }
 
 whirl_core::register_plugin!(Analysis, "campbell", Campbell);
@@ -142,7 +227,7 @@ impl super::Analysis for Campbell {
     }
 
     fn output_files(&self, ctx: &Context) -> Vec<String> {
-        super::files_of(&self.name, &[""], &[""], ctx)
+        super::files_of(&self.name, &["", "_long"], &["", "_stability"], ctx)
     }
 
     /// The speeds; nonzero ones only for a rotor model ([`whirl_core::require_rotor`]).
@@ -155,9 +240,11 @@ impl super::Analysis for Campbell {
         Ok(())
     }
 
-    /// Per speed and mode (n modes of an n-DOF model): the mode (32 bytes), and its frequency,
-    /// whirl and damping ratio in the CSV and in `summary.json` (a JSON value and its text,
-    /// about 150 bytes each): 482 bytes, measured 2.2 kB per speed of the 5-DOF rotor.
+    /// Per speed and mode (n modes of an n-DOF model): the mode twice (sorted and tracked, 56
+    /// bytes each), its frequency, whirl, damping ratio and log decrement in the wide CSV, a
+    /// row of 7 in the long CSV, and 4 values in `summary.json` (a JSON value and its text,
+    /// about 150 bytes each): 976 bytes (was 2.2 kB measured per speed of the 5-DOF rotor
+    /// before the long CSV).
     fn check_budget(
         &self,
         field: &str,
@@ -166,7 +253,7 @@ impl super::Analysis for Campbell {
     ) -> Result<()> {
         let field = format!("{field}.speeds_rpm");
         let speeds = self.speeds_rpm.count(&field)?;
-        let per_mode = 32 + 3 * (whirl_core::budget::CSV_BYTES_PER_NUMBER + 126);
+        let per_mode = 2 * 56 + 11 * whirl_core::budget::CSV_BYTES_PER_NUMBER + 4 * 150;
         budget.check(
             &field,
             "speeds",
@@ -188,14 +275,21 @@ impl super::Analysis for Campbell {
         } else {
             model.time_invariant_part()
         };
-        let crit = critical_speeds(base.as_ref(), &speeds_rpm, &c.modes, &params)?;
-        let n = c.modes.iter().map(Vec::len).max().unwrap_or(0);
+        let crossings = critical_speeds(base.as_ref(), &speeds_rpm, &c.tracked, &params)?;
+        // Unbalance excites forward synchronous whirl only: those are the critical speeds; a
+        // backward (or non-whirling) mode on the 1x line is listed apart. A model without
+        // whirl pairs has no direction: all its crossings count.
+        let (crit, other): (Vec<CriticalSpeed>, Vec<CriticalSpeed>) = crossings
+            .into_iter()
+            .partition(|cs| !c.has_whirl || cs.whirl == Whirl::Forward);
+        let n = c.tracked.first().map_or(0, Vec::len);
+        let tracked = &c.tracked;
 
         let mut out = AnalysisOutput {
             notes: c.notes.clone(),
             ..Default::default()
         };
-        // CSV.
+        // Wide CSV, one column group per tracked mode.
         // Without whirl pairs (not a rotor) there is no whirl direction: its columns are left out.
         let mut header = vec!["speed_rpm".to_string()];
         header.extend((1..=n).map(|k| format!("f{k}_hz")));
@@ -203,33 +297,63 @@ impl super::Analysis for Campbell {
             header.extend((1..=n).map(|k| format!("whirl_{k}")));
         }
         header.extend((1..=n).map(|k| format!("zeta_{k}")));
+        header.extend((1..=n).map(|k| format!("log_dec_{k}")));
         let mut csv = Csv::new(&header);
-        for (rpm, ms) in speeds_rpm.iter().zip(&c.modes) {
-            let mut row = vec![num(*rpm)];
-            row.extend((0..n).map(|k| ms.get(k).map_or(String::new(), |m| num(m.frequency_hz))));
+        for (rpm, row) in speeds_rpm.iter().zip(tracked) {
+            let col = |f: &dyn Fn(&Mode) -> String| -> Vec<String> {
+                row.iter()
+                    .map(|m| m.as_ref().map_or(String::new(), f))
+                    .collect()
+            };
+            let mut r = vec![num(*rpm)];
+            r.extend(col(&|m| num(m.frequency_hz)));
             if c.has_whirl {
-                row.extend(
-                    (0..n).map(|k| ms.get(k).map_or(String::new(), |m| m.whirl.name().into())),
-                );
+                r.extend(col(&|m| m.whirl.name().into()));
             }
-            row.extend((0..n).map(|k| ms.get(k).map_or(String::new(), |m| num(m.damping_ratio))));
-            csv.row(row);
+            r.extend(col(&|m| num(m.damping_ratio)));
+            r.extend(col(&|m| num(m.log_dec)));
+            csv.row(r);
         }
         out.file(format!("{}.csv", self.name), csv.into_bytes());
+        // Long CSV: one row per speed and mode present.
+        let mut header = vec!["speed_rpm", "mode", "frequency_hz"];
+        if c.has_whirl {
+            header.push("whirl");
+        }
+        header.extend(["zeta", "log_dec", "stability"]);
+        let mut long = Csv::new(&header);
+        for (rpm, row) in speeds_rpm.iter().zip(tracked) {
+            for (k, m) in row.iter().enumerate() {
+                let Some(m) = m else { continue };
+                let mut r = vec![num(*rpm), (k + 1).to_string(), num(m.frequency_hz)];
+                if c.has_whirl {
+                    r.push(m.whirl.name().into());
+                }
+                r.extend([
+                    num(m.damping_ratio),
+                    num(m.log_dec),
+                    if m.unstable { "unstable" } else { "stable" }.to_string(),
+                ]);
+                long.row(r);
+            }
+        }
+        out.file(format!("{}_long.csv", self.name), long.into_bytes());
 
-        // Summary: per mode, the frequency, whirl and damping ratio at each speed.
+        // Summary: per tracked mode, the frequency, whirl, damping ratio and log decrement at
+        // each speed.
         let per_mode: Vec<Value> = (0..n)
             .map(|k| {
                 let col = |f: &dyn Fn(&Mode) -> Value| -> Vec<Value> {
-                    c.modes
+                    tracked
                         .iter()
-                        .map(|ms| ms.get(k).map_or(Value::Null, f))
+                        .map(|row| row[k].as_ref().map_or(Value::Null, f))
                         .collect()
                 };
                 let mut e = json!({
                     "mode": k + 1,
                     "frequency_hz": col(&|m| json!(m.frequency_hz)),
                     "damping_ratio": col(&|m| json!(m.damping_ratio)),
+                    "log_dec": col(&|m| json!(m.log_dec)),
                 });
                 if c.has_whirl {
                     e["whirl"] = json!(col(&|m| json!(m.whirl.name())));
@@ -238,25 +362,35 @@ impl super::Analysis for Campbell {
             })
             .collect();
         out.summary.insert("damped".into(), json!(self.damped));
+        out.summary.insert(
+            "tracking".into(),
+            json!("modes matched speed to speed by the MAC of their eigenvectors"),
+        );
         out.summary.insert("speeds_rpm".into(), json!(speeds_rpm));
         out.summary.insert("modes".into(), Value::Array(per_mode));
-        out.summary.insert("critical_speeds".into(), json!(crit));
+        out.set("critical_speeds", &crit)?;
+        out.set("other_1x_crossings", &other)?;
         let unstable = unstable_json(&c.unstable);
         out.summary.insert("unstable".into(), json!(unstable));
+        let unstable_by_mode = unstable_modes(&speeds_rpm, tracked);
+        out.summary
+            .insert("unstable_modes".into(), json!(unstable_by_mode));
         if let Some(w) = instability_warning(&c.unstable, speeds.len()) {
             out.warnings.push(w);
         }
 
         out.report.push(format!(
-            "{} speeds from {} to {} rpm, {n} modes ({})",
+            "{} speeds from {} to {} rpm, {n} tracked modes ({})",
             speeds_rpm.len(),
             num(speeds_rpm[0]),
             num(*speeds_rpm.last().unwrap_or(&0.0)),
             if self.damped { "damped" } else { "undamped" }
         ));
         if crit.is_empty() && model.rotor().is_some() {
-            out.report
-                .push("no mode crosses the 1x line in this speed range".to_string());
+            out.report.push(
+                "no forward mode crosses the 1x line in this speed range (no critical speed)"
+                    .to_string(),
+            );
         }
         for cs in &crit {
             out.report.push(format!(
@@ -267,13 +401,37 @@ impl super::Analysis for Campbell {
                 cs.frequency_hz
             ));
         }
+        for cs in &other {
+            out.report.push(format!(
+                "1x crossing, not excited by unbalance: mode {} ({} whirl) at {:.2} rpm ({:.4} Hz)",
+                cs.mode,
+                cs.whirl.name(),
+                cs.speed_rpm,
+                cs.frequency_hz
+            ));
+        }
+        for u in &unstable_by_mode {
+            out.report.push(format!(
+                "unstable: mode {} ({} whirl), negative log decrement at {} speeds from {} to {} rpm (lowest {:.4e} at {} rpm)",
+                u["mode"], u["whirl"].as_str().unwrap_or(""), u["speeds"],
+                u["from_rpm"], u["to_rpm"], u["min_log_dec"].as_f64().unwrap_or(0.0), u["min_log_dec_rpm"]
+            ));
+        }
         if ctx.plots {
+            let kind = if self.damped { "damped" } else { "undamped" };
             let title = format!(
-                "Campbell diagram \"{}\" ({} natural frequencies)",
-                self.name,
-                if self.damped { "damped" } else { "undamped" }
+                "Campbell diagram \"{}\" ({kind} natural frequencies)",
+                self.name
             );
-            out.plot(&self.name, &figure(&title, &speeds_rpm, &c.modes, &crit))?;
+            out.plot(
+                &self.name,
+                &figure(&title, &speeds_rpm, tracked, &crit, &other),
+            )?;
+            let title = format!("Stability map \"{}\" (log decrement, {kind})", self.name);
+            out.plot(
+                &format!("{}_stability", self.name),
+                &stability_figure(&title, &speeds_rpm, tracked),
+            )?;
         }
         Ok(out)
     }
@@ -343,18 +501,62 @@ const FORWARD: plotters::style::RGBColor = plotters::style::RGBColor(200, 30, 30
 const BACKWARD: plotters::style::RGBColor = plotters::style::RGBColor(30, 70, 200);
 const NO_WHIRL: plotters::style::RGBColor = plotters::style::RGBColor(30, 140, 30);
 
-/// The Campbell diagram: each mode a line (one colour per mode), markers by whirl direction
-/// (forward: red triangles, backward: blue rings, none/axial: green squares), the 1x line
-/// dashed, critical speeds circled in black.
+/// The runs of consecutive speeds where tracked mode `k` exists, as `(rpm, value)` lines.
+fn segments(
+    speeds_rpm: &[f64],
+    tracked: &[Vec<Option<Mode>>],
+    k: usize,
+    value: impl Fn(&Mode) -> f64,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (r, row) in speeds_rpm.iter().zip(tracked) {
+        match &row[k] {
+            Some(m) => out.last_mut().unwrap().push((*r, value(m))),
+            None if !out.last().unwrap().is_empty() => out.push(Vec::new()),
+            None => {}
+        }
+    }
+    out.retain(|s| !s.is_empty());
+    out
+}
+
+/// Mode lines: one colour per tracked mode (the same in the Campbell diagram and the stability
+/// map), labelled `mode k` in the legend up to 10 modes.
+fn mode_lines(
+    panel: &mut Panel,
+    speeds_rpm: &[f64],
+    tracked: &[Vec<Option<Mode>>],
+    value: impl Fn(&Mode) -> f64 + Copy,
+) {
+    let n = tracked.first().map_or(0, Vec::len);
+    for k in 0..n {
+        for (i, seg) in segments(speeds_rpm, tracked, k, value)
+            .into_iter()
+            .enumerate()
+        {
+            let label = (i == 0 && n <= 10).then(|| format!("mode {}", k + 1));
+            panel
+                .series
+                .push(Series::line(label, seg, plot::color(k)).width(3));
+        }
+    }
+}
+
+/// The Campbell diagram: each tracked mode a line in its own colour, markers by whirl
+/// direction (forward: red triangles, backward: blue rings, none/axial: green squares), the 1x
+/// line dashed, critical speeds (forward 1x crossings) circled in black, the other 1x
+/// crossings (backward) marked with grey crosses.
 pub fn figure(
     title: &str,
     speeds_rpm: &[f64],
-    table: &[Vec<Mode>],
+    tracked: &[Vec<Option<Mode>>],
     crit: &[CriticalSpeed],
+    other: &[CriticalSpeed],
 ) -> Figure {
-    let n = table.iter().map(Vec::len).max().unwrap_or(0);
-    let fmax = table
+    let n = tracked.first().map_or(0, Vec::len);
+    let fmax = tracked
         .iter()
+        .flatten()
         .flatten()
         .map(|m| m.frequency_hz)
         .fold(0.0, f64::max);
@@ -363,36 +565,29 @@ pub fn figure(
         speeds_rpm.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
     let mut panel = Panel::new(title, "rotor speed (rpm)", "natural frequency (Hz)");
-    panel.legend = Legend::UpperLeft;
+    panel.legend = Legend::Outside;
     panel.x_range = Some(if r1 > r0 {
         (r0, r1)
     } else {
         (r0 - 1.0, r0 + 1.0)
     });
-    // Room above the highest mode for the legend.
     panel.y_range = Some((
         0.0,
-        (fmax * 1.3)
+        (fmax * 1.1)
             .max(r0.abs().max(r1.abs()) / 60.0 * 1.05)
             .max(1.0),
     ));
-    // Markers: at most ~40 per mode so dense speed grids stay readable.
-    let every = speeds_rpm.len().div_ceil(40).max(1);
+    mode_lines(&mut panel, speeds_rpm, tracked, |m| m.frequency_hz);
+    // Markers: at most ~25 per mode so dense speed grids stay readable and the mode colours
+    // show between them.
+    let every = speeds_rpm.len().div_ceil(25).max(1);
     let (mut fwd, mut bwd, mut none) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..n {
-        let pts: Vec<(f64, f64)> = speeds_rpm
-            .iter()
-            .zip(table)
-            .filter_map(|(r, ms)| ms.get(k).map(|m| (*r, m.frequency_hz)))
-            .collect();
-        panel
-            .series
-            .push(Series::line(None, pts, plot::color(k)).width(2));
-        for (i, (r, ms)) in speeds_rpm.iter().zip(table).enumerate() {
+        for (i, (r, row)) in speeds_rpm.iter().zip(tracked).enumerate() {
             if i % every != 0 && i + 1 != speeds_rpm.len() {
                 continue;
             }
-            if let Some(m) = ms.get(k) {
+            if let Some(m) = &row[k] {
                 match m.whirl {
                     Whirl::Forward => fwd.push((*r, m.frequency_hz)),
                     Whirl::Backward => bwd.push((*r, m.frequency_hz)),
@@ -417,35 +612,20 @@ pub fn figure(
         .dashed()
         .width(2),
     );
-    let mut s = Series::scatter(
-        Some("forward whirl".to_string()),
-        fwd,
-        FORWARD,
-        Marker::Triangle,
-    );
-    s.marker_size = 6;
-    panel.series.push(s);
-    let mut s = Series::scatter(
-        Some("backward whirl".to_string()),
-        bwd,
-        BACKWARD,
-        Marker::Ring,
-    );
-    s.marker_size = 6;
-    panel.series.push(s);
-    if !none.is_empty() {
-        let mut s = Series::scatter(
-            Some("no whirl (axial)".to_string()),
-            none,
-            NO_WHIRL,
-            Marker::Square,
-        );
-        s.marker_size = 4;
-        panel.series.push(s);
+    for (label, pts, color, marker, size) in [
+        ("forward whirl", fwd, FORWARD, Marker::Triangle, 4),
+        ("backward whirl", bwd, BACKWARD, Marker::Ring, 4),
+        ("no whirl (axial)", none, NO_WHIRL, Marker::Square, 3),
+    ] {
+        if !pts.is_empty() {
+            let mut s = Series::scatter(Some(label.to_string()), pts, color, marker);
+            s.marker_size = size;
+            panel.series.push(s);
+        }
     }
     if !crit.is_empty() {
         let mut s = Series::scatter(
-            Some("critical speed (1x crossing)".to_string()),
+            Some("critical speed".to_string()),
             crit.iter().map(|c| (c.speed_rpm, c.frequency_hz)).collect(),
             plotters::style::BLACK,
             Marker::Ring,
@@ -453,7 +633,62 @@ pub fn figure(
         s.marker_size = 10;
         panel.series.push(s);
     }
-    Figure::single(panel, (1000, 700))
+    if !other.is_empty() {
+        let mut s = Series::scatter(
+            Some("backward on 1x".to_string()),
+            other
+                .iter()
+                .map(|c| (c.speed_rpm, c.frequency_hz))
+                .collect(),
+            plotters::style::RGBColor(110, 110, 110),
+            Marker::Cross,
+        );
+        s.marker_size = 8;
+        panel.series.push(s);
+    }
+    Figure::single(panel, (1100, 700))
+}
+
+/// The stability map: each tracked mode's log decrement against speed in its Campbell colour,
+/// the zero line dashed, unstable points (negative log decrement) marked with red crosses.
+pub fn stability_figure(title: &str, speeds_rpm: &[f64], tracked: &[Vec<Option<Mode>>]) -> Figure {
+    let mut panel = Panel::new(title, "rotor speed (rpm)", "logarithmic decrement (-)");
+    panel.legend = Legend::Outside;
+    mode_lines(&mut panel, speeds_rpm, tracked, |m| m.log_dec);
+    let (r0, r1) = (
+        speeds_rpm.iter().copied().fold(f64::INFINITY, f64::min),
+        speeds_rpm.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    panel.series.push(
+        Series::line(
+            Some("log dec = 0".to_string()),
+            vec![(r0, 0.0), (r1, 0.0)],
+            plotters::style::BLACK,
+        )
+        .dashed(),
+    );
+    let unstable: Vec<(f64, f64)> = speeds_rpm
+        .iter()
+        .zip(tracked)
+        .flat_map(|(r, row)| {
+            row.iter()
+                .flatten()
+                .filter(|m| m.unstable)
+                .map(move |m| (*r, m.log_dec))
+        })
+        .collect();
+    if !unstable.is_empty() {
+        let every = unstable.len().div_ceil(60).max(1);
+        let mut s = Series::scatter(
+            Some("unstable".to_string()),
+            unstable.into_iter().step_by(every).collect(),
+            FORWARD,
+            Marker::Cross,
+        );
+        s.marker_size = 6;
+        panel.series.push(s);
+    }
+    Figure::single(panel, (1100, 600))
 }
 
 #[cfg(test)]
@@ -476,16 +711,16 @@ mod tests {
                 .map(|i| i as f64 * step)
                 .take_while(|r| *r <= 1300.0)
                 .collect();
-            let table: Vec<Vec<Mode>> = rpm
-                .iter()
-                .map(|r| modes_at(base.as_ref(), *r, &params).unwrap())
-                .collect();
+            let speeds: Vec<f64> = rpm.iter().map(|r| units::rpm_to_rad_s(*r)).collect();
+            let table = campbell(base.as_ref(), &speeds, &params).unwrap().tracked;
             let crit = critical_speeds(base.as_ref(), &rpm, &table, &params).unwrap();
             assert_eq!(crit.len(), 1, "{crit:?}");
             let c = &crit[0];
             assert_eq!((c.mode, c.whirl), (1, Whirl::Backward));
             assert!(c.speed_rpm > 500.0 && c.speed_rpm < 1000.0);
-            let f = modes_at(base.as_ref(), c.speed_rpm, &params).unwrap()[0].frequency_hz;
+            let f = shapes_at(base.as_ref(), c.speed_rpm, &params).unwrap()[0]
+                .mode
+                .frequency_hz;
             assert!(
                 (f - c.speed_rpm / 60.0).abs() < 1e-6,
                 "{f} vs {}",

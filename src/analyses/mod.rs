@@ -8,16 +8,20 @@
 //! below and its entry in [`crate::plugins`] (a test checks the table against the registry).
 
 pub mod campbell;
+pub mod critical_speed_map;
 pub mod frequency_response;
 pub mod harmonic_balance;
 pub mod harmonic_response;
+pub mod mode_shapes;
 pub mod rapier_crosscheck;
 pub mod time_response;
 
 pub use campbell::Campbell;
+pub use critical_speed_map::CriticalSpeedMap;
 pub use frequency_response::FrequencyResponse;
 pub use harmonic_balance::HarmonicBalance;
 pub use harmonic_response::HarmonicResponse;
+pub use mode_shapes::ModeShapes;
 pub use rapier_crosscheck::RapierCrosscheck;
 pub use time_response::TimeResponse;
 
