@@ -30,6 +30,7 @@ pub mod math;
 pub mod model;
 pub mod plugin;
 pub mod range;
+pub mod reduction;
 pub mod signal;
 pub mod solver;
 pub mod units;
