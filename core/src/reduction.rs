@@ -61,6 +61,50 @@ pub struct ReductionOptions {
     pub static_correction: bool,
 }
 
+/// The `reduction` table of the analyses that take one (time response, harmonic balance).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, Serialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ReductionConfig {
+    /// fixed-interface normal modes kept (free modes for a linear model), 1 ..= interior DOFs
+    /// (at most 1000); the nonlinear bearings' DOFs are kept physical (Craig-Bampton)
+    pub modes: usize,
+    /// add the static correction vector of each load direction (harmonic loads, unbalance)
+    #[serde(default = "yes")]
+    #[schemars(extend("x-default" = true))]
+    pub static_correction: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Most modes a reduction config may ask for (before anything is allocated).
+pub const MAX_REDUCTION_MODES: usize = 1000;
+
+impl ReductionConfig {
+    /// The options, checked (errors name `field.modes`).
+    pub fn options(&self, field: &str) -> Result<ReductionOptions> {
+        if self.modes == 0 || self.modes > MAX_REDUCTION_MODES {
+            return Err(Error::invalid(
+                format!("{field}.modes"),
+                format!(
+                    "must be 1 to {MAX_REDUCTION_MODES} (and at most the model's interior DOFs), got {}",
+                    self.modes
+                ),
+            ));
+        }
+        Ok(ReductionOptions {
+            modes: self.modes,
+            static_correction: self.static_correction,
+        })
+    }
+
+    /// `model` reduced with these settings; errors name `field`.
+    pub fn reduce(&self, model: &dyn Model, field: &str) -> Result<Reduced> {
+        Reduced::new(model.clone_box(), self.options(field)?, field)
+    }
+}
+
 /// One natural frequency of the full and the reduced model ([`ReductionReport`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FrequencyError {
@@ -524,6 +568,24 @@ impl Reduced {
         }
     }
 
+    /// The reduced coordinates closest to a full state `q` in the mass norm:
+    /// `p = (T^T M T)^-1 T^T M q` (exact when q lies in the basis; boundary DOFs keep their
+    /// values in Craig-Bampton only when q is in the basis). For initial conditions.
+    pub fn reduce_state(&self, q: &[f64]) -> Result<Vec<f64>> {
+        let n = self.inner.ndof();
+        let mut m = Mat::zeros(n, n);
+        self.inner.mass(0.0, m.as_mut());
+        let mq = &m * Mat::from_fn(n, 1, |i, _| q[i]);
+        let rhs = self.basis.t.transpose() * &mq;
+        let mut mr = Mat::zeros(self.basis.t.ncols(), self.basis.t.ncols());
+        self.mass(0.0, mr.as_mut());
+        let p = mr
+            .llt(Side::Lower)
+            .map_err(|_| Error::numerical("reduction", "the reduced mass matrix is singular"))?
+            .solve(&rhs);
+        Ok((0..p.nrows()).map(|i| p[(i, 0)]).collect())
+    }
+
     /// The full model.
     pub fn inner(&self) -> &dyn Model {
         self.inner.as_ref()
@@ -699,12 +761,17 @@ impl Model for Reduced {
         self.project_loads(out);
         Ok(())
     }
+    /// Moves the full model's excitation in place; a model that can only be rebuilt from its
+    /// config is refused (the rebuilt model would not be reduced).
     fn set_excitation_frequency(&mut self, index: usize, omega: f64) -> Result<bool> {
-        let moved = self.inner.set_excitation_frequency(index, omega)?;
-        if moved {
-            self.refresh();
+        if !self.inner.set_excitation_frequency(index, omega)? {
+            return Err(Error::not_applicable(
+                "reduction",
+                "this model cannot move its excitation frequency in place, so a continuation in it cannot run on the reduced model; leave out `reduction`",
+            ));
         }
-        Ok(moved)
+        self.refresh();
+        Ok(true)
     }
 }
 

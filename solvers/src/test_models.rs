@@ -142,6 +142,10 @@ impl Model for Oscillator {
     fn is_linear(&self) -> bool {
         self.k3.iter().all(|v| *v == 0.0)
     }
+    /// The DOFs with a cubic stiffness.
+    fn nonlinear_dofs(&self) -> Vec<usize> {
+        (0..self.n).filter(|&i| self.k3[i] != 0.0).collect()
+    }
     fn nonlinear_force(&self, _t: f64, q: &[f64], _qd: &[f64], out: &mut [f64]) {
         for i in 0..self.n {
             out[i] = self.k3[i] * q[i] * q[i] * q[i];

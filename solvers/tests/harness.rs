@@ -516,6 +516,7 @@ fn time_response_errors_and_tables() {
         peaks: Default::default(),
         verdict: Default::default(),
         speeds_rpm: None,
+        reduction: None,
     };
     let m = oscillator();
     let d5 = || -> Box<dyn Solver> { Box::new(Dopri5Params::default()) };

@@ -31,6 +31,7 @@ fn params(t_end: f64, output_from: f64, initial_state: InitialState) -> TimeResp
         peaks: Default::default(),
         verdict: Default::default(),
         speeds_rpm: None,
+        reduction: None,
     }
 }
 

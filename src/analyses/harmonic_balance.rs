@@ -80,6 +80,9 @@ impl super::Analysis for HarmonicBalance {
     /// parameter the model has (the error lists them).
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
         self.params.validate().map_err(|e| in_table(field, e))?;
+        if let Some(r) = &self.params.reduction {
+            r.reduce(model, &format!("{field}.reduction"))?;
+        }
         if let Some(speeds) = &self.params.speeds_rpm {
             for rpm in speeds {
                 whirl_core::require_rotor(
@@ -137,6 +140,14 @@ impl HarmonicBalance {
         config: Option<&dyn whirl_core::ModelConfig>,
         ctx: &Context,
     ) -> Result<AnalysisOutput> {
+        if let Some(r) = &self.params.reduction {
+            let reduced = r.reduce(model, &format!("{}.reduction", self.name))?;
+            let mut full = self.clone();
+            full.params.reduction = None;
+            let mut out = full.run_with(&reduced, config, ctx)?;
+            super::add_reduction(&mut out, &reduced)?;
+            return Ok(out);
+        }
         let Some(speeds) = &self.params.speeds_rpm else {
             let sol = run(model, config, &self.params)?;
             return self.output(model, &sol, ctx);

@@ -139,6 +139,32 @@ fn non_finite_in(v: &serde_value::Value, path: &str) -> Option<(String, f64)> {
     }
 }
 
+/// Puts a reduced model's error against the full model into an analysis's output: the
+/// summary's `reduction` entry, a note and a report line ([`whirl_core::reduction`]).
+pub fn add_reduction(out: &mut AnalysisOutput, reduced: &whirl_core::reduction::Reduced) -> Result<()> {
+    let r = reduced.report();
+    out.set("reduction", r)?;
+    let freq = r
+        .frequencies
+        .iter()
+        .map(|f| f.relative_error)
+        .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.max(e))));
+    let line = format!(
+        "reduced model: {} to {} DOFs ({} boundary, {} modes, {} static vectors); largest natural-frequency error {} over {} modes, static response error {}",
+        r.full_dofs,
+        r.reduced_dofs,
+        r.boundary_dofs.len(),
+        r.modes,
+        r.static_vectors,
+        freq.map_or("not computed (the linearised model is not restrained)".to_string(), |e| format!("{e:.2e}")),
+        r.frequencies.len(),
+        r.static_relative_error.map_or("not computed".to_string(), |e| format!("{e:.2e}")),
+    );
+    out.notes.push(line.clone());
+    out.report.push(line);
+    Ok(())
+}
+
 /// `<stem>.svg` and `<stem>.png`, the files of [`AnalysisOutput::plot`].
 pub fn plot_files(stem: &str) -> [String; 2] {
     [format!("{stem}.svg"), format!("{stem}.png")]

@@ -65,6 +65,27 @@ fn csv_bytes(t: &Table) -> Result<Vec<u8>> {
 
 whirl_core::register_plugin!(Analysis, "time_response", TimeResponse);
 
+impl TimeResponse {
+    /// The same analysis on `reduced` (no `reduction` of its own): a full-length initial state
+    /// mapped to the reduced coordinates ([`whirl_core::reduction::Reduced::reduce_state`]).
+    fn reduced(&self, reduced: &whirl_core::reduction::Reduced) -> Result<TimeResponse> {
+        let mut params = self.params.clone();
+        params.reduction = None;
+        if let whirl_core::solver::time_response::InitialState::State { q, qd } =
+            &mut params.initial_state
+        {
+            if q.len() == reduced.inner().ndof() && qd.len() == q.len() {
+                *q = reduced.reduce_state(q)?;
+                *qd = reduced.reduce_state(qd)?;
+            }
+        }
+        Ok(TimeResponse {
+            name: self.name.clone(),
+            params,
+        })
+    }
+}
+
 /// The tables of several runs one after another, with a leading `speed_rpm` column.
 fn stacked(runs: &[(f64, Response)], table: impl Fn(&Response) -> &Table) -> Table {
     let mut out = Table::default();
@@ -160,7 +181,14 @@ impl super::Analysis for TimeResponse {
     /// column name refused), a rotor for nonzero `speeds_rpm`
     /// ([`TimeResponseParams::validate_for`]).
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
-        self.params.validate_for(field, model)
+        self.params.validate_for(field, model)?;
+        if let Some(r) = &self.params.reduction {
+            let reduced = r.reduce(model, &format!("{field}.reduction"))?;
+            self.reduced(&reduced)?
+                .params
+                .validate_for(field, &reduced)?;
+        }
+        Ok(())
     }
 
     /// The output grid and the Poincare section, times the speeds
@@ -171,6 +199,12 @@ impl super::Analysis for TimeResponse {
     }
 
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        if let Some(r) = &self.params.reduction {
+            let reduced = r.reduce(model, &format!("{}.reduction", self.name))?;
+            let mut out = self.reduced(&reduced)?.run(&reduced, ctx)?;
+            super::add_reduction(&mut out, &reduced)?;
+            return Ok(out);
+        }
         if self.params.speeds_rpm.is_some() {
             return self.run_speeds(model, ctx);
         }

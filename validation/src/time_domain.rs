@@ -40,6 +40,7 @@ pub fn settled(t_end: f64, output_from: f64, output_step: f64) -> TimeResponsePa
         peaks: Default::default(),
         verdict: Default::default(),
         speeds_rpm: None,
+        reduction: None,
     }
 }
 

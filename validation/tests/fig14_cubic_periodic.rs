@@ -32,6 +32,7 @@ fn settle() -> TimeResponse {
             peaks: Default::default(),
             verdict: Default::default(),
             speeds_rpm: None,
+            reduction: None,
         },
     )
     .unwrap()
@@ -94,6 +95,7 @@ fn fig14_periodic_with_fs_and_3fs_and_solvers_agree() {
                 peaks: Default::default(),
                 verdict: Default::default(),
                 speeds_rpm: None,
+                reduction: None,
             },
         )
         .unwrap();

@@ -23,6 +23,7 @@ fn params(solver: Box<dyn Solver>) -> TimeResponseParams {
         peaks: Default::default(),
         verdict: Default::default(),
         speeds_rpm: None,
+        reduction: None,
     }
 }
 

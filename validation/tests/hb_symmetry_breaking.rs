@@ -44,6 +44,7 @@ fn symmetric_branch_is_unstable_above_the_backward_critical_speed() {
             peaks: Default::default(),
             verdict: Default::default(),
             speeds_rpm: None,
+            reduction: None,
         },
     )
     .unwrap();

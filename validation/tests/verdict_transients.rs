@@ -30,6 +30,7 @@ fn fig14_from_rest_is_periodic_with_a_decaying_transient() {
         peaks: Default::default(),
         verdict: Default::default(),
         speeds_rpm: None,
+        reduction: None,
     };
     let r = time_response(model.as_ref(), &params).unwrap();
     println!("verdict: {}", r.verdict_text());

@@ -93,6 +93,13 @@ pub struct TimeResponseParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-unit" = "rpm", "x-default" = "the model's speed"))]
     pub speeds_rpm: Option<crate::Values>,
+    /// integrate a reduced model: { modes = N, static_correction = true } (Craig-Bampton on the
+    /// nonlinear bearings' DOFs, see docs/fe-rotor.md); the DOF columns are then the reduced
+    /// coordinates, the output points stay physical, summary.json reports the error against
+    /// the full model. Applied by the analysis ([`crate::reduction::ReductionConfig::reduce`])
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("x-default" = "none (the full model)"))]
+    pub reduction: Option<crate::reduction::ReductionConfig>,
 }
 
 impl TimeResponseParams {
@@ -722,6 +729,7 @@ pub fn time_response_speeds(
     };
     let one = TimeResponseParams {
         speeds_rpm: None,
+        reduction: None,
         ..params.clone()
     };
     // Each run is within the whole budget checked above.

@@ -346,6 +346,13 @@ pub struct HarmonicBalanceParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-unit" = "rpm", "x-default" = "the model's speed"))]
     pub speeds_rpm: Option<Vec<f64>>,
+    /// solve on a reduced model: { modes = N, static_correction = true } (Craig-Bampton on the
+    /// nonlinear bearings' DOFs, see docs/fe-rotor.md); amplitudes at the output points stay
+    /// physical, summary.json reports the error against the full model. Applied by the
+    /// analysis (`whirl_core::reduction::ReductionConfig::reduce`)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("x-default" = "none (the full model)"))]
+    pub reduction: Option<whirl_core::reduction::ReductionConfig>,
 }
 
 impl HarmonicBalanceParams {
@@ -361,6 +368,7 @@ impl HarmonicBalanceParams {
             stability: true,
             continuation: None,
             speeds_rpm: None,
+            reduction: None,
         }
     }
 
