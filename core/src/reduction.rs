@@ -316,7 +316,9 @@ impl Reduced {
                 "the model's nonlinear_dofs are not ascending DOF indices",
             ));
         }
-        let interior: Vec<usize> = (0..n).filter(|i| boundary.binary_search(i).is_err()).collect();
+        let interior: Vec<usize> = (0..n)
+            .filter(|i| boundary.binary_search(i).is_err())
+            .collect();
         let ni = interior.len();
         if ni == 0 {
             return Err(Error::invalid(
@@ -506,7 +508,9 @@ impl Reduced {
         ) else {
             return Ok(report);
         };
-        let restrained = wf.first().is_some_and(|w| *w > 1e-9 * wf[wf.len() - 1].abs());
+        let restrained = wf
+            .first()
+            .is_some_and(|w| *w > 1e-9 * wf[wf.len() - 1].abs());
         if restrained {
             for (a, b) in wf.iter().zip(&wr) {
                 let (ff, fr) = (a.sqrt(), b.max(0.0).sqrt());
@@ -593,8 +597,7 @@ impl Reduced {
 
     fn rewrap(&self, inner: Box<dyn Model>) -> Box<dyn Model> {
         Box::new(
-            Reduced::with_basis(inner, self.basis.clone())
-                .expect("a moved model keeps its size"),
+            Reduced::with_basis(inner, self.basis.clone()).expect("a moved model keeps its size"),
         )
     }
 
@@ -787,7 +790,11 @@ impl Rotor for Reduced {
     /// The full model's whirl pairs whose two DOFs are both boundary DOFs.
     fn whirl_pairs(&self) -> Vec<WhirlPair> {
         let b = &self.basis.boundary;
-        let pairs = self.inner.rotor().map(|r| r.whirl_pairs()).unwrap_or_default();
+        let pairs = self
+            .inner
+            .rotor()
+            .map(|r| r.whirl_pairs())
+            .unwrap_or_default();
         pairs
             .into_iter()
             .filter_map(|p| {
@@ -1032,7 +1039,9 @@ mod tests {
         for modes in [1, 3, 8, 16] {
             let red = Reduced::new(Box::new(chain.clone()), opts(modes), "r").unwrap();
             let lr = &red.harmonic_loads().unwrap()[0];
-            let (pc, ps) = LinearMatrices::of(&red).solve(lr.omega, &lr.fc, &lr.fs).unwrap();
+            let (pc, ps) = LinearMatrices::of(&red)
+                .solve(lr.omega, &lr.fc, &lr.fs)
+                .unwrap();
             let mut x = vec![0.0; 40];
             red.expand(&pc, &mut x);
             let _ = ps;
@@ -1086,9 +1095,19 @@ mod tests {
         // The cubic spring carries a real share: the tip moves less than it would without it.
         let mut lin = chain.clone();
         lin.k3 = 0.0;
-        assert!(qf[29] < 0.9 * newton(&lin)[29], "{} vs {}", qf[29], newton(&lin)[29]);
+        assert!(
+            qf[29] < 0.9 * newton(&lin)[29],
+            "{} vs {}",
+            qf[29],
+            newton(&lin)[29]
+        );
         for i in 0..30 {
-            assert!((q[i] - qf[i]).abs() < 1e-10 * qf[29].abs(), "{i}: {} vs {}", q[i], qf[i]);
+            assert!(
+                (q[i] - qf[i]).abs() < 1e-10 * qf[29].abs(),
+                "{i}: {} vs {}",
+                q[i],
+                qf[i]
+            );
         }
         // The output points project: the tip's row selects the boundary coordinate.
         let pts = red.output_points();
@@ -1102,7 +1121,10 @@ mod tests {
         let e = Reduced::new(Box::new(chain.clone()), opts(0), "analyses[0].reduction")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("analyses[0].reduction.modes") && e.contains("1 to 6"), "{e}");
+        assert!(
+            e.contains("analyses[0].reduction.modes") && e.contains("1 to 6"),
+            "{e}"
+        );
         let e = Reduced::new(Box::new(chain.clone()), opts(7), "analyses[0].reduction")
             .unwrap_err()
             .to_string();

@@ -91,7 +91,11 @@ fn time_integration_on_the_reduced_chain_follows_the_full_one() {
         reduction: None,
     };
     let full = time_response(&chain(), &params).unwrap();
-    let tip_full = full.history.column(&format!("q{}", N - 1)).unwrap().to_vec();
+    let tip_full = full
+        .history
+        .column(&format!("q{}", N - 1))
+        .unwrap()
+        .to_vec();
     let peak = tip_full.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     // Measured: 0.30, 6.6e-2, 1.2e-4, 1.3e-10 of the peak for 4, 8, 16 and 22 modes. A load
     // switched on at t = 0 excites every mode, so the transient needs more modes than the

@@ -141,7 +141,10 @@ fn non_finite_in(v: &serde_value::Value, path: &str) -> Option<(String, f64)> {
 
 /// Puts a reduced model's error against the full model into an analysis's output: the
 /// summary's `reduction` entry, a note and a report line ([`whirl_core::reduction`]).
-pub fn add_reduction(out: &mut AnalysisOutput, reduced: &whirl_core::reduction::Reduced) -> Result<()> {
+pub fn add_reduction(
+    out: &mut AnalysisOutput,
+    reduced: &whirl_core::reduction::Reduced,
+) -> Result<()> {
     let r = reduced.report();
     out.set("reduction", r)?;
     let freq = r
