@@ -155,3 +155,41 @@ pub fn fig14_ode_solvers(
         1e-12,
     )
 }
+
+/// Time-marches a model from rest with DOPRI5 (rtol 1e-9, atol 1e-12) to [`FE_STEADY_STATE_T`]
+/// and returns the largest |q_0| over the last revolution of its spin (the steady state of
+/// the FE benches, `benches/benches/fe_hb.rs`).
+pub fn fe_time_march(model: &dyn Model) -> f64 {
+    use whirl_core::solver::{integrate, Observer};
+    struct Peak {
+        from: f64,
+        max: f64,
+    }
+    impl Observer for Peak {
+        fn accepted(&mut self, _t_prev: f64, t: f64, x: &[f64]) {
+            if t >= self.from {
+                self.max = self.max.max(x[0].abs());
+            }
+        }
+    }
+    let period = 2.0 * std::f64::consts::PI / model.speed().abs();
+    let mut peak = Peak {
+        from: FE_STEADY_STATE_T - period,
+        max: 0.0,
+    };
+    let x0 = vec![0.0; 2 * model.ndof()];
+    integrate(
+        &fig14_dopri5(),
+        model,
+        0.0,
+        &x0,
+        FE_STEADY_STATE_T,
+        &mut [&mut peak],
+    )
+    .expect("FE time-marching");
+    peak.max
+}
+
+/// Time to steady state of the FE benches (s): the first bending mode's decay time constant is
+/// about 0.2 s (zeta near 2 % at 40 Hz), so 3 s leaves a transient below 1e-6 of the start.
+pub const FE_STEADY_STATE_T: f64 = 3.0;

@@ -7,6 +7,7 @@
 //!
 //! Depends on `whirl-core`, `whirl-models` and `whirl-solvers`.
 
+pub mod fe_cases;
 pub mod hb_cases;
 pub mod paper;
 pub mod rapier;

@@ -5,27 +5,11 @@
 //! the first critical and the reduction's own report.
 
 use whirl_core::reduction::{Reduced, ReductionOptions};
-use whirl_core::{build_model, Model, ModelConfig};
-use whirl_models as _;
+use whirl_core::Model;
 use whirl_solvers::harmonic_balance::{solve, HarmonicBalanceParams};
 
-/// The rotor of examples/fe_cubic_hb.toml with 20 elements, at `rpm`.
-pub fn rotor(rpm: f64) -> Box<dyn Model> {
-    let text = format!(
-        r#"
-type = "fe_rotor"
-speed_rpm = {rpm}
-material = {{ density = 7810.0, youngs_modulus = 2.11e11, shear_modulus = 8.12e10 }}
-shaft = [{{ length = 1.0, outer_diameter = 0.04, elements = 20 }}]
-disks = [{{ name = "disk", node = 10, width = 0.04, outer_diameter = 0.2, inner_diameter = 0.04, unbalance = {{ magnitude_g_mm = 50.0, angle_deg = 0.0 }} }}]
-bearings = [
-  {{ name = "left", node = 0, law = {{ type = "cubic", k1 = [2.0e6, 2.0e6, 0.0], k3 = [2.0e14, 2.0e14, 0.0], c = [300.0, 300.0, 0.0] }} }},
-  {{ name = "right", node = 20, law = {{ type = "cubic", k1 = [2.0e6, 2.0e6, 0.0], k3 = [2.0e14, 2.0e14, 0.0], c = [300.0, 300.0, 0.0] }} }},
-]
-"#
-    );
-    let config: Box<dyn ModelConfig> = toml::from_str(&text).expect("the rotor parses");
-    build_model(config.as_ref(), &[]).expect("the rotor builds")
+fn rotor(rpm: f64) -> Box<dyn Model> {
+    whirl_validation::fe_cases::cubic_fe_rotor(rpm, 20).unwrap()
 }
 
 fn disk_amplitude(model: &dyn Model, params: &HarmonicBalanceParams) -> f64 {
