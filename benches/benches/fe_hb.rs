@@ -1,6 +1,6 @@
 //! Harmonic balance of a 20-element FE rotor on cubic bearings
 //! (`whirl_validation::fe_cases::cubic_fe_rotor`, 84 DOFs): the speed continuation through
-//! the first bending critical (1500 -> 3000 rpm, H = 3, no stability) on the full model and on
+//! the first bending critical (1500 -> 2500 rpm, H = 3, no stability: up the hardening resonance to 330 um; past it, both models' continuations stall near 2700-2850 rpm where the peak folds over) on the full model and on
 //! its Craig-Bampton reduction (8 modes + 2 static vectors + 4 bearing DOFs = 14), one point
 //! with Hill stability on the reduced model (the full one in `benches/examples/fe_march.rs`), and time-marching (DOPRI5, rtol 1e-9, atol 1e-12) from rest
 //! on the reduced model to steady state at the curve's speeds (every 10th point). The full
@@ -27,7 +27,7 @@ pub fn curve_params() -> HarmonicBalanceParams {
             parameter: ContinuationParameter::Speed,
             excitation: 0,
             start: 1500.0,
-            stop: 3000.0,
+            stop: 2500.0,
             step: 25.0,
             min_step: None,
             max_step: Some(100.0),
