@@ -21,7 +21,8 @@
 //! - constraint modes `Psi_ib = -K_ii^-1 K_ib`: the static shape of the interior when one
 //!   boundary DOF moves by 1 and the others are held;
 //! - fixed-interface normal modes `Phi_i`: the lowest `modes` eigenvectors of
-//!   `K_ii phi = w^2 M_ii phi` (boundary held), mass-normalised;
+//!   `K_ii phi = w^2 M_ii phi` (boundary held), each scaled to a displacement of 1 at the
+//!   output point it moves most (so its coordinate `mode_<k>` is that displacement, m);
 //! - static correction vectors `X_i` (modal truncation augmentation, Dickens, Nakagawa &
 //!   Wittbrodt 1997): for each load direction `f` of the model (its harmonic loads and its
 //!   unbalance), the static response of the held interior to the part of `f` the kept modes do
@@ -413,9 +414,29 @@ impl Reduced {
                 t[(i, j)] = psi[(ii, j)];
             }
         }
+        // Each mode and static vector scaled to 1 at the output point it moves most (its
+        // coordinate is then that point's displacement, m), or to a largest entry of 1 when it
+        // barely moves any output point.
+        let points = model.output_points();
         for (j, v) in kept.iter().enumerate() {
+            let mut col = vec![0.0; n];
             for (ii, &i) in interior.iter().enumerate() {
-                t[(i, nb + j)] = v[ii];
+                col[i] = v[ii];
+            }
+            let largest = col.iter().fold(0.0f64, |a, c| a.max(c.abs()));
+            let at_points = points
+                .iter()
+                .flat_map(|p| [dot(&p.x_row, &col).abs(), dot(&p.y_row, &col).abs()])
+                .fold(0.0f64, f64::max);
+            // A mode with a node at every output point (the antisymmetric bending mode of a
+            // rotor with its disk at mid-span) keeps its largest entry as the scale.
+            let scale = if at_points > 1e-3 * largest {
+                at_points
+            } else {
+                largest
+            };
+            for (i, c) in col.iter().enumerate() {
+                t[(i, nb + j)] = c / scale;
             }
         }
         let full_names = model.dof_names();

@@ -147,21 +147,26 @@ pub fn add_reduction(
 ) -> Result<()> {
     let r = reduced.report();
     out.set("reduction", r)?;
-    let freq = r
-        .frequencies
-        .iter()
-        .map(|f| f.relative_error)
-        .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.max(e))));
+    let freq = match (r.frequencies.first(), r.frequencies.last()) {
+        (Some(a), Some(b)) => format!(
+            "natural-frequency error {:.2e} at {:.2} Hz (the first) to {:.2e} at {:.2} Hz ({} frequencies)",
+            a.relative_error,
+            a.full_hz,
+            b.relative_error,
+            b.full_hz,
+            r.frequencies.len()
+        ),
+        _ => "natural frequencies not compared (the linearised model is not restrained)".into(),
+    };
     let line = format!(
-        "reduced model: {} to {} DOFs ({} boundary, {} modes, {} static vectors); largest natural-frequency error {} over {} modes, static response error {}",
+        "reduced model: {} to {} DOFs ({} boundary, {} modes, {} static vectors); {freq}; static response error {}",
         r.full_dofs,
         r.reduced_dofs,
         r.boundary_dofs.len(),
         r.modes,
         r.static_vectors,
-        freq.map_or("not computed (the linearised model is not restrained)".to_string(), |e| format!("{e:.2e}")),
-        r.frequencies.len(),
-        r.static_relative_error.map_or("not computed".to_string(), |e| format!("{e:.2e}")),
+        r.static_relative_error
+            .map_or("not computed".to_string(), |e| format!("{e:.2e}")),
     );
     out.notes.push(line.clone());
     out.report.push(line);
