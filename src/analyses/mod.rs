@@ -148,6 +148,40 @@ fn non_finite_in(v: &serde_value::Value, path: &str) -> Option<(String, f64)> {
     }
 }
 
+/// Puts a reduced model's error against the full model into an analysis's output: the
+/// summary's `reduction` entry, a note and a report line ([`whirl_core::reduction`]).
+pub fn add_reduction(
+    out: &mut AnalysisOutput,
+    reduced: &whirl_core::reduction::Reduced,
+) -> Result<()> {
+    let r = reduced.report();
+    out.set("reduction", r)?;
+    let freq = match (r.frequencies.first(), r.frequencies.last()) {
+        (Some(a), Some(b)) => format!(
+            "natural-frequency error {:.2e} at {:.2} Hz (the first) to {:.2e} at {:.2} Hz ({} frequencies)",
+            a.relative_error,
+            a.full_hz,
+            b.relative_error,
+            b.full_hz,
+            r.frequencies.len()
+        ),
+        _ => "natural frequencies not compared (the linearised model is not restrained)".into(),
+    };
+    let line = format!(
+        "reduced model: {} to {} DOFs ({} boundary, {} modes, {} static vectors); {freq}; static response error {}",
+        r.full_dofs,
+        r.reduced_dofs,
+        r.boundary_dofs.len(),
+        r.modes,
+        r.static_vectors,
+        r.static_relative_error
+            .map_or("not computed".to_string(), |e| format!("{e:.2e}")),
+    );
+    out.notes.push(line.clone());
+    out.report.push(line);
+    Ok(())
+}
+
 /// `<stem>.svg` and `<stem>.png`, the files of [`AnalysisOutput::plot`].
 pub fn plot_files(stem: &str) -> [String; 2] {
     [format!("{stem}.svg"), format!("{stem}.png")]
