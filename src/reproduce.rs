@@ -276,6 +276,7 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
                 step: 10.0,
             }),
             damped: false,
+            modes: None,
         })],
     };
     let mut report = run_config(&config, "built-in: paper Table 1 rotor", ctx)?;

@@ -267,6 +267,7 @@ mod tests {
             name: name.into(),
             speeds_rpm: Values::List(vec![0.0]),
             damped: true,
+            modes: None,
         }
     }
 

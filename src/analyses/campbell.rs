@@ -48,6 +48,12 @@ pub struct Campbell {
     /// paper's Tables 2-3)
     #[serde(default = "default_damped")]
     pub damped: bool,
+    /// report the lowest N tracked modes (numbered by frequency at the first speed) in the
+    /// CSVs, plots, critical speeds and summary; an FE rotor has as many modes as DOFs, most of
+    /// them far above any speed of interest. 1 to the model's DOF count
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("x-default" = "all"))]
+    pub modes: Option<usize>,
 }
 
 fn default_damped() -> bool {
@@ -237,6 +243,15 @@ impl super::Analysis for Campbell {
         for rpm in self.speeds_rpm.values(&f)? {
             whirl_core::require_rotor(model, &f, units::rpm_to_rad_s(rpm))?;
         }
+        if let Some(m) = self.modes {
+            let n = model.ndof();
+            if m == 0 || m > n {
+                return Err(whirl_core::Error::invalid(
+                    format!("{field}.modes"),
+                    format!("{m}: give 1 to {n} (the model's DOF count)"),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -269,7 +284,12 @@ impl super::Analysis for Campbell {
             damped: self.damped,
             ..Default::default()
         };
-        let c = campbell(model, &speeds, &params)?;
+        let mut c = campbell(model, &speeds, &params)?;
+        if let Some(m) = self.modes {
+            for row in &mut c.tracked {
+                row.truncate(m);
+            }
+        }
         let base = if model.is_time_invariant() {
             model.clone_box()
         } else {
