@@ -350,7 +350,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "analyses[1].type",
                 "sweep",
                 "analyses",
-                "campbell, frequency_response, harmonic_balance, harmonic_response, rapier_crosscheck, time_response",
+                "campbell, frequency_response, harmonic_balance, harmonic_response, rapier_crosscheck, time_response, unbalance_response",
             ),
         ),
         (
@@ -1073,5 +1073,55 @@ fn an_incomplete_continuation_exits_3_unless_allowed() {
     assert_eq!(
         summary_of(&dir.path().join("full"))["analyses"]["hb_fold"]["complete"],
         true
+    );
+}
+
+/// `examples/unbalance_response.toml` with `--peak-to-peak`: the amplitude columns say
+/// `_pkpk_m` and hold twice the zero-to-peak values, the summary states the convention and the
+/// API 684 verdict (one critical speed near 1764 rpm, above the 900-1300 rpm range, pass); a bad
+/// operating range is one line naming the field.
+#[test]
+fn unbalance_response_example_peak_to_peak_and_refusals() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cfg = example("unbalance_response.toml");
+    let cfg = cfg.to_str().expect("utf-8 path");
+    for (out, flag) in [("zp", None), ("pp", Some("--peak-to-peak"))] {
+        let mut args = vec!["run", cfg, "--out", out, "--no-plots"];
+        args.extend(flag);
+        let o = whirl(dir.path(), &args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (hz, rz) = csv(&dir.path().join("zp/unbalance.csv"));
+    let (hp, rp) = csv(&dir.path().join("pp/unbalance.csv"));
+    assert_eq!(hz[1], "amp_x_disk_m");
+    assert_eq!(hp[1], "amp_x_disk_pkpk_m");
+    assert_eq!(hp[5], "major_disk_pkpk_m");
+    assert_eq!(hz[2], hp[2]);
+    let v = |r: &Vec<Vec<String>>, i: usize, c: usize| -> f64 { r[i][c].parse().unwrap() };
+    assert_eq!(v(&rp, 300, 1), 2.0 * v(&rz, 300, 1));
+    assert_eq!(v(&rp, 300, 2), v(&rz, 300, 2));
+    let s = summary_of(&dir.path().join("pp"));
+    let a = &s["analyses"]["unbalance"];
+    assert_eq!(a["amplitude"], "peak_to_peak");
+    assert!(a["phase_convention"]
+        .as_str()
+        .unwrap()
+        .starts_with("for each point P and direction d: d(t) = A cos(Omega t - phi)"));
+    assert_eq!(a["verdict"]["verdict"], "pass", "{}", a["verdict"]);
+    let pk = &a["peaks"]["disk"][0];
+    let nc = pk["critical_speed_rpm"].as_f64().unwrap();
+    assert!((nc - 1764.1).abs() < 0.05, "{nc}");
+    assert_eq!(pk["separation_margin"]["required_pct"], 26.0);
+    expect_error(
+        &std::fs::read_to_string(example("unbalance_response.toml"))
+            .unwrap()
+            .replace("[900.0, 1300.0]", "[-5.0, 900.0]"),
+        &["analyses[0].operating_range_rpm: the minimum operating speed must be > 0 rpm, got -5"],
+    );
+    expect_error(
+        &std::fs::read_to_string(example("unbalance_response.toml"))
+            .unwrap()
+            .replace("[900.0, 1300.0]", "[1300.0, 900.0]"),
+        &["analyses[0].operating_range_rpm: reversed range: max 900 < min 1300 rpm"],
     );
 }

@@ -30,7 +30,7 @@ use whirl_core::{units, Error, Model, Result, Values};
 pub const PHASE_CONVENTION: &str = "for each point P and direction d: d(t) = A cos(Omega t - phi), A the amplitude (m; twice it with peak_to_peak), phi the lag in degrees in [0, 360) behind the rotor's reference angle (0 along +x at t = 0); phase 0 where A = 0, except at 0 rpm, where it is the limit as the speed goes to 0";
 
 /// The API 684 formulas applied, for `summary.json`.
-pub const API684: &str = "API 684 2nd ed. 2.6.2 / API 617 8th ed. 4.8.2: AF = N_c / (N_2 - N_1), N_1 and N_2 where the semi-major axis is peak/sqrt(2) (the 0.707 points); AF < 2.5: no separation margin required; below the operating range required SM = min(16, 17 (1 - 1/(AF - 1.5))) % of N_min, actual 100 (N_min - N_c)/N_min; above it required SM = min(26, 10 + 17 (1 - 1/(AF - 1.5))) % of N_max, actual 100 (N_c - N_max)/N_max; AF >= 2.5 inside the range fails";
+pub const API684: &str = "API RP 684 / API 617 (as ross-report cites them: API 684 SP6.8.2.1, SP6.8.2.10): AF = N_c / (N_2 - N_1), N_1 and N_2 where the semi-major axis is peak/sqrt(2) (the 0.707 points); AF < 2.5: no separation margin required; below the operating range required SM = min(16, 17 (1 - 1/(AF - 1.5))) % of N_min, actual 100 (N_min - N_c)/N_min; above it required SM = min(26, 10 + 17 (1 - 1/(AF - 1.5))) % of N_max, actual 100 (N_c - N_max)/N_max; AF >= 2.5 inside the range fails";
 
 /// The linear steady-state response to the rotor's unbalance against speed at every output point
 /// (amplitude and phase lag per direction, orbit semi-major axis), with the API 684 figures of each
@@ -313,8 +313,9 @@ impl super::Analysis for UnbalanceResponse {
                 (
                     Verdict::Pass,
                     format!(
-                        "{} peak(s) in {} to {} rpm, each with its margin; the speeds cover {:.1} to {:.1} rpm",
+                        "{} peak(s) over {} point(s) in {} to {} rpm, each with its margin; the speeds cover {:.1} to {:.1} rpm",
                         all.len(),
+                        r.points.len(),
                         num(first),
                         num(last),
                         band.0,
@@ -369,9 +370,10 @@ impl super::Analysis for UnbalanceResponse {
         ));
         for (p, k, m) in &all {
             out.report.push(format!(
-                "{p}: peak at {:.2} rpm, major {:.4e} {unit}, AF {}{}",
+                "{p}: peak at {:.2} rpm, semi-major axis {:.4e} {}, AF {}{}",
                 rpm(k.speed),
                 scale * k.amplitude,
+                axis_unit(scale),
                 k.amplification_factor
                     .map_or("undefined".to_string(), |a| format!("{a:.3}")),
                 m.as_ref().map_or(String::new(), |m| format!(
@@ -401,15 +403,33 @@ impl super::Analysis for UnbalanceResponse {
             out.plot(
                 &self.name,
                 &bode(
-                    &self.name, &dense_rpm, &dense, &peaks, &margins, range, scale, unit,
+                    &self.name, &dense_rpm, &dense, &peaks, &margins, range, scale,
                 ),
             )?;
             out.plot(
                 &format!("{}_polar", self.name),
-                &polar(&self.name, &dense_rpm, &dense, &at_peaks, scale, unit),
+                &polar(&self.name, &dense_rpm, &dense, &at_peaks, scale),
             )?;
         }
         Ok(out)
+    }
+}
+
+/// The amplitude axis' label: `amplitude (m)` or `amplitude, peak to peak (m)`.
+fn amplitude_label(scale: f64) -> String {
+    if scale == 2.0 {
+        "amplitude, peak to peak (m)".into()
+    } else {
+        "amplitude (m)".into()
+    }
+}
+
+/// `m` or `m pk-pk`, for the polar axes and the report.
+fn axis_unit(scale: f64) -> &'static str {
+    if scale == 2.0 {
+        "m pk-pk"
+    } else {
+        "m"
     }
 }
 
@@ -457,7 +477,8 @@ fn csv(speeds_rpm: &[f64], r: &Sweep, scale: f64, unit: &str) -> Vec<u8> {
 fn plot_speeds(speeds: &[f64], peaks: &[Vec<ResponsePeak>]) -> Vec<f64> {
     let (first, last) = (speeds[0], *speeds.last().unwrap_or(&speeds[0]));
     let mut v = speeds.to_vec();
-    for k in peaks.iter().flatten() {
+    // At most 64 peaks get the dense samples (a real response has a few; this bounds the plot).
+    for k in peaks.iter().flatten().take(64) {
         let half = match (k.lower.speed(), k.upper.speed()) {
             (Some(a), Some(b)) => 4.0 * 0.5 * (b - a),
             _ => (k.speed - k.grid_speed).abs().max(1e-3 * k.speed),
@@ -497,7 +518,6 @@ fn bode(
     margins: &[Vec<Option<Margin>>],
     range: Option<(f64, f64)>,
     scale: f64,
-    unit: &str,
 ) -> Figure {
     let rpm = units::rad_s_to_rpm;
     let x_range = Some((speeds_rpm[0], *speeds_rpm.last().unwrap_or(&speeds_rpm[0])));
@@ -545,7 +565,7 @@ fn bode(
                 figures.len() - 2
             )
         };
-        let mut amp = Panel::new(title, "speed (rpm)", format!("amplitude ({unit})"));
+        let mut amp = Panel::new(title, "speed (rpm)", amplitude_label(scale));
         amp.log_y = true;
         amp.legend = Legend::LowerRight;
         amp.x_range = x_range;
@@ -683,7 +703,6 @@ fn polar(
     r: &Sweep,
     at_peaks: &[Vec<whirl_core::analysis::unbalance::PointResponse>],
     scale: f64,
-    unit: &str,
 ) -> Figure {
     let mut panels = Vec::new();
     for (p, point) in r.points.iter().enumerate() {
@@ -693,8 +712,8 @@ fn polar(
                 num(speeds_rpm[0]),
                 num(*speeds_rpm.last().unwrap_or(&0.0))
             ),
-            format!("A cos(phi) ({unit})"),
-            format!("A sin(phi) ({unit})"),
+            format!("A cos(phi) ({})", axis_unit(scale)),
+            format!("A sin(phi) ({})", axis_unit(scale)),
         );
         panel.equal_aspect = true;
         panel.legend = Legend::Outside;

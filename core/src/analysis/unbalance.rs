@@ -32,13 +32,15 @@
 //! response peak; its critical speed `N_c` is refined by golden-section search on the exact
 //! response between its grid neighbours. The half-power points `N_1 < N_c < N_2` are where the
 //! response falls to `A_peak / sqrt(2)` (API 684's "0.707 x peak"), refined by bisection on the
-//! exact response; the amplification factor is `AF = N_c / (N_2 - N_1)` (API 684 2nd ed.,
-//! 2.6.2.1 / API 617 8th ed., 4.8.2.1). A half-power point that is not reached inside the speed
+//! exact response; the amplification factor is `AF = N_c / (N_2 - N_1)` (API RP 684 and API 617,
+//! the clauses ross-report's `report/analysis.py` cites as API 684 SP6.8.2.1). A half-power point that is not reached inside the speed
 //! range, or not before the response rises to another peak, leaves AF undefined, and the result
 //! says which.
 //!
-//! Separation margins against an operating range `[N_min, N_max]` ([`separation_margin`], API
-//! 684 2nd ed. 2.6.2.10, API 617 8th ed. 4.8.2.10):
+//! Separation margins against an operating range `[N_min, N_max]` ([`separation_margin`]; API
+//! RP 684 and API 617, cited by ross-report as API 684 SP6.8.2.10; the actual margin below the
+//! range as a percentage of the minimum speed, as API 617 words it, where ross-report divides by
+//! `N_c`):
 //!
 //! - `AF < 2.5`: the response is critically damped; no separation margin is required;
 //! - `AF >= 2.5`, `N_c` below `N_min`: required `SM = min(16, 17 (1 - 1 / (AF - 1.5)))` % of
@@ -54,6 +56,17 @@
 //! also needs the sweep to cover the band where a critical speed could fail,
 //! `[0.84 N_min, 1.26 N_max]` ([`coverage_band`]), since a peak outside the swept speeds is not
 //! seen.
+//!
+//! # Calling it
+//!
+//! ```text
+//! let solver = UnbalanceSolver::new(model.as_ref())?;      // refuses non-rotors, no unbalance
+//! let r = solver.sweep(&speeds_rad_s)?;                    // r.response[speed][point]
+//! let at = solver.response(speed)?;                        // one speed: at[point].x.amplitude, .phase_deg
+//! let (qc, qs) = solver.dof_response(speed)?;              // every DOF: q = qc cos + qs sin
+//! let peaks = solver.peaks(&r, point)?;                    // N_c, N_1, N_2, AF per peak
+//! let m = separation_margin(n_c_rpm, peaks[0].amplification_factor, (min_rpm, max_rpm));
+//! ```
 
 use super::campbell::Instability;
 use super::harmonic::{dot, ellipse_max_radius, HarmonicWork, LinearMatrices};
@@ -774,7 +787,7 @@ pub const MAX_SM_ABOVE_PCT: f64 = 26.0;
 pub const AF_CRITICALLY_DAMPED: f64 = 2.5;
 
 /// The required separation margin (%) of a critical speed with amplification factor `af` on
-/// `position`'s side of the operating range (API 684 2nd ed. 2.6.2.10): `None` when none is
+/// `position`'s side of the operating range (API 684, see the module doc): `None` when none is
 /// required (`af < 2.5`) and for a critical speed inside the range (which fails for `af >= 2.5`).
 pub fn required_separation_margin(af: f64, position: Position) -> Option<f64> {
     if af < AF_CRITICALLY_DAMPED {
@@ -1131,7 +1144,7 @@ mod tests {
         assert!(peaks[1].lower.speed().is_some() && peaks[1].amplification_factor.is_some());
     }
 
-    /// Hand calculations of API 684 2.6.2.10.
+    /// Hand calculations of the API 684 separation margins.
     #[test]
     fn separation_margins_by_hand() {
         // AF = 5.5: 17 (1 - 1/4) = 12.75 % below, 22.75 % above.
