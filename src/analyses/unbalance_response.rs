@@ -155,9 +155,14 @@ impl super::Analysis for UnbalanceResponse {
         let pkpk = self.pkpk(ctx);
         let scale = if pkpk { 2.0 } else { 1.0 };
         let unit = if pkpk { "pkpk_m" } else { "m" };
-        let peaks: Vec<Vec<ResponsePeak>> = (0..r.points.len())
-            .map(|p| solver.peaks(&r, p))
-            .collect::<Result<_>>()?;
+        // The points' peaks in parallel (each refinement is a sequence of solves).
+        let peaks: Vec<Vec<ResponsePeak>> = {
+            use rayon::prelude::*;
+            (0..r.points.len())
+                .into_par_iter()
+                .map(|p| solver.peaks(&r, p))
+                .collect::<Result<_>>()?
+        };
 
         let mut out = AnalysisOutput {
             notes: r.notes.clone(),
@@ -390,7 +395,7 @@ impl super::Analysis for UnbalanceResponse {
         if ctx.plots {
             // The curves on the grid and densely around each peak (the exact response), so a
             // sharp peak is drawn as it is; the CSV stays the grid.
-            let dense = solver.sweep(&plot_speeds(&speeds, &peaks))?;
+            let dense = solver.sweep_unchecked(&plot_speeds(&speeds, &peaks))?;
             let dense_rpm: Vec<f64> = dense.speeds.iter().map(|&s| rpm(s)).collect();
             let at_peaks: Vec<Vec<_>> = (0..r.points.len())
                 .map(|p| {
@@ -472,20 +477,36 @@ fn csv(speeds_rpm: &[f64], r: &Sweep, scale: f64, unit: &str) -> Vec<u8> {
     csv.into_bytes()
 }
 
-/// The plot's speeds (rad/s): the grid and 161 more across each peak's half-power band (four
-/// half-widths each side; a grid step each side where AF is undefined), inside the grid's range.
+/// The plot's speeds (rad/s): the grid and 81 more across each peak's half-power band (four
+/// half-widths each side; a grid step each side where AF is undefined), inside the grid's range;
+/// peaks of several points at nearly the same speed share their samples, and at most 64 such
+/// clusters get them (a real response has a few; this bounds the plot).
 fn plot_speeds(speeds: &[f64], peaks: &[Vec<ResponsePeak>]) -> Vec<f64> {
     let (first, last) = (speeds[0], *speeds.last().unwrap_or(&speeds[0]));
+    let mut spans: Vec<(f64, f64)> = peaks
+        .iter()
+        .flatten()
+        .map(|k| {
+            let half = match (k.lower.speed(), k.upper.speed()) {
+                (Some(a), Some(b)) => 4.0 * 0.5 * (b - a),
+                _ => (k.speed - k.grid_speed).abs().max(1e-3 * k.speed),
+            };
+            ((k.speed - half).max(first), (k.speed + half).min(last))
+        })
+        .collect();
+    spans.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut v = speeds.to_vec();
-    // At most 64 peaks get the dense samples (a real response has a few; this bounds the plot).
-    for k in peaks.iter().flatten().take(64) {
-        let half = match (k.lower.speed(), k.upper.speed()) {
-            (Some(a), Some(b)) => 4.0 * 0.5 * (b - a),
-            _ => (k.speed - k.grid_speed).abs().max(1e-3 * k.speed),
-        };
-        let (a, b) = ((k.speed - half).max(first), (k.speed + half).min(last));
-        v.extend((0..=160).map(|i| a + (b - a) * i as f64 / 160.0));
-        v.push(k.speed);
+    let mut covered = f64::NEG_INFINITY;
+    let mut n = 0;
+    for (a, b) in spans {
+        // A span centred inside the previous one (the same peak at another point) adds
+        // nothing visible.
+        if 0.5 * (a + b) <= covered || n >= 64 {
+            continue;
+        }
+        v.extend((0..=80).map(|i| a + (b - a) * i as f64 / 80.0));
+        covered = b;
+        n += 1;
     }
     v.sort_by(f64::total_cmp);
     v.dedup();

@@ -410,6 +410,18 @@ impl UnbalanceSolver {
     /// thread), with the stability of the linear system at each speed
     /// ([`STABILITY_MAX_NDOF`]).
     pub fn sweep(&self, speeds: &[f64]) -> Result<UnbalanceResponse> {
+        self.sweep_checked(speeds, self.ndof() <= STABILITY_MAX_NDOF)
+    }
+
+    /// [`UnbalanceSolver::sweep`] without the stability check (`unstable` empty, not noted):
+    /// for extra samples of a sweep whose stability is already known (a plot's dense speeds).
+    pub fn sweep_unchecked(&self, speeds: &[f64]) -> Result<UnbalanceResponse> {
+        let mut r = self.sweep_checked(speeds, false)?;
+        r.notes.retain(|n| !n.starts_with("stability not checked"));
+        Ok(r)
+    }
+
+    fn sweep_checked(&self, speeds: &[f64], check_stability: bool) -> Result<UnbalanceResponse> {
         if let Some((i, w)) = speeds
             .iter()
             .enumerate()
@@ -424,7 +436,6 @@ impl UnbalanceSolver {
             ));
         }
         let np = self.points.len();
-        let check_stability = self.ndof() <= STABILITY_MAX_NDOF;
         let per_speed = speeds
             .par_iter()
             .with_min_len(8)
@@ -446,7 +457,7 @@ impl UnbalanceSolver {
             )
             .collect::<Result<Vec<_>>>()?;
         let mut notes = self.notes.clone();
-        if !check_stability {
+        if !check_stability && self.ndof() > STABILITY_MAX_NDOF {
             notes.push(format!(
                 "stability not checked ({} DOFs > {STABILITY_MAX_NDOF}): run a campbell analysis for the log decrements",
                 self.ndof()
@@ -621,13 +632,14 @@ impl UnbalanceWork {
     }
 }
 
-/// Golden-section search for the maximum of `f` on `[a, b]`, to 1e-12 relative in speed.
+/// Golden-section search for the maximum of `f` on `[a, b]`, to 1e-10 relative in speed (the
+/// maximum's value is flat there to ~1e-20 relative: far below what any figure needs).
 fn golden_max(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64) -> Result<(f64, f64)> {
     let g = (5.0_f64.sqrt() - 1.0) / 2.0;
     let (mut a, mut b) = (a, b);
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
     let (mut fc, mut fd) = (f(c)?, f(d)?);
-    while (b - a) > 1e-12 * b.abs().max(1e-300) {
+    while (b - a) > 1e-10 * b.abs().max(1e-300) {
         if fc > fd {
             b = d;
             d = c;
@@ -708,7 +720,7 @@ fn half_power(
             // f(lo) < level <= f(hi) (lo, hi in either order).
             for _ in 0..200 {
                 let mid = 0.5 * (lo + hi);
-                if (hi - lo).abs() <= 1e-13 * hi.abs().max(lo.abs()) || mid == lo || mid == hi {
+                if (hi - lo).abs() <= 1e-12 * hi.abs().max(lo.abs()) || mid == lo || mid == hi {
                     break;
                 }
                 if f(mid)? < level {
