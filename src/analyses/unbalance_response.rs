@@ -575,16 +575,21 @@ fn bode(
                 format!("Nc {:.0} rpm, {af}{sm}", rpm(k.speed))
             })
             .collect();
-        let title = if figures.is_empty() {
-            format!("\"{point}\": no peak in range")
-        } else if figures.len() <= 2 {
-            format!("\"{point}\": {}", figures.join("; "))
-        } else {
-            format!(
-                "\"{point}\": {}; +{} more peaks",
-                figures[..2].join("; "),
-                figures.len() - 2
-            )
+        // The largest peak in the title (a longer title would not fit); the rest are marked
+        // on the curve and listed in summary.json.
+        let largest = peaks[p]
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.amplitude.total_cmp(&b.1.amplitude))
+            .map(|(i, _)| i);
+        let title = match largest {
+            None => format!("\"{point}\": no peak in range"),
+            Some(i) if figures.len() == 1 => format!("\"{point}\": {}", figures[i]),
+            Some(i) => format!(
+                "\"{point}\": {} (+{} more peaks)",
+                figures[i],
+                figures.len() - 1
+            ),
         };
         let mut amp = Panel::new(title, "speed (rpm)", amplitude_label(scale));
         amp.log_y = true;
