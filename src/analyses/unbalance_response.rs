@@ -30,7 +30,7 @@ use whirl_core::{units, Error, Model, Result, Values};
 pub const PHASE_CONVENTION: &str = "for each point P and direction d: d(t) = A cos(Omega t - phi), A the amplitude (m; twice it with peak_to_peak), phi the lag in degrees in [0, 360) behind the rotor's reference angle (0 along +x at t = 0); phase 0 where A = 0, except at 0 rpm, where it is the limit as the speed goes to 0";
 
 /// The API 684 formulas applied, for `summary.json`.
-pub const API684: &str = "API 684 2nd ed. 2.6.2 / API 617 8th ed. 4.8.2: AF = N_c / (N_2 - N_1), N_1 and N_2 where the semi-major axis is peak/sqrt(2) (the 0.707 points); AF < 2.5: no separation margin required; below the operating range required SM = min(16, 17 (1 - 1/(AF - 1.5))) % of N_min, actual 100 (N_min - N_c)/N_min; above it required SM = min(26, 10 + 17 (1 - 1/(AF - 1.5))) % of N_max, actual 100 (N_c - N_max)/N_max; AF >= 2.5 inside the range fails";
+pub const API684: &str = "API RP 684 / API 617 (as ross-report cites them: API 684 SP6.8.2.1, SP6.8.2.10): AF = N_c / (N_2 - N_1), N_1 and N_2 where the semi-major axis is peak/sqrt(2) (the 0.707 points); AF < 2.5: no separation margin required; below the operating range required SM = min(16, 17 (1 - 1/(AF - 1.5))) % of N_min, actual 100 (N_min - N_c)/N_min; above it required SM = min(26, 10 + 17 (1 - 1/(AF - 1.5))) % of N_max, actual 100 (N_c - N_max)/N_max; AF >= 2.5 inside the range fails";
 
 /// The linear steady-state response to the rotor's unbalance against speed at every output point
 /// (amplitude and phase lag per direction, orbit semi-major axis), with the API 684 figures of each
@@ -155,9 +155,14 @@ impl super::Analysis for UnbalanceResponse {
         let pkpk = self.pkpk(ctx);
         let scale = if pkpk { 2.0 } else { 1.0 };
         let unit = if pkpk { "pkpk_m" } else { "m" };
-        let peaks: Vec<Vec<ResponsePeak>> = (0..r.points.len())
-            .map(|p| solver.peaks(&r, p))
-            .collect::<Result<_>>()?;
+        // The points' peaks in parallel (each refinement is a sequence of solves).
+        let peaks: Vec<Vec<ResponsePeak>> = {
+            use rayon::prelude::*;
+            (0..r.points.len())
+                .into_par_iter()
+                .map(|p| solver.peaks(&r, p))
+                .collect::<Result<_>>()?
+        };
 
         let mut out = AnalysisOutput {
             notes: r.notes.clone(),
@@ -313,8 +318,9 @@ impl super::Analysis for UnbalanceResponse {
                 (
                     Verdict::Pass,
                     format!(
-                        "{} peak(s) in {} to {} rpm, each with its margin; the speeds cover {:.1} to {:.1} rpm",
+                        "{} peak(s) over {} point(s) in {} to {} rpm, each with its margin; the speeds cover {:.1} to {:.1} rpm",
                         all.len(),
+                        r.points.len(),
                         num(first),
                         num(last),
                         band.0,
@@ -369,9 +375,10 @@ impl super::Analysis for UnbalanceResponse {
         ));
         for (p, k, m) in &all {
             out.report.push(format!(
-                "{p}: peak at {:.2} rpm, major {:.4e} {unit}, AF {}{}",
+                "{p}: peak at {:.2} rpm, semi-major axis {:.4e} {}, AF {}{}",
                 rpm(k.speed),
                 scale * k.amplitude,
+                axis_unit(scale),
                 k.amplification_factor
                     .map_or("undefined".to_string(), |a| format!("{a:.3}")),
                 m.as_ref().map_or(String::new(), |m| format!(
@@ -388,7 +395,7 @@ impl super::Analysis for UnbalanceResponse {
         if ctx.plots {
             // The curves on the grid and densely around each peak (the exact response), so a
             // sharp peak is drawn as it is; the CSV stays the grid.
-            let dense = solver.sweep(&plot_speeds(&speeds, &peaks))?;
+            let dense = solver.sweep_unchecked(&plot_speeds(&speeds, &peaks))?;
             let dense_rpm: Vec<f64> = dense.speeds.iter().map(|&s| rpm(s)).collect();
             let at_peaks: Vec<Vec<_>> = (0..r.points.len())
                 .map(|p| {
@@ -401,15 +408,33 @@ impl super::Analysis for UnbalanceResponse {
             out.plot(
                 &self.name,
                 &bode(
-                    &self.name, &dense_rpm, &dense, &peaks, &margins, range, scale, unit,
+                    &self.name, &dense_rpm, &dense, &peaks, &margins, range, scale,
                 ),
             )?;
             out.plot(
                 &format!("{}_polar", self.name),
-                &polar(&self.name, &dense_rpm, &dense, &at_peaks, scale, unit),
+                &polar(&self.name, &dense_rpm, &dense, &at_peaks, scale),
             )?;
         }
         Ok(out)
+    }
+}
+
+/// The amplitude axis' label: `amplitude (m)` or `amplitude, peak to peak (m)`.
+fn amplitude_label(scale: f64) -> String {
+    if scale == 2.0 {
+        "amplitude, peak to peak (m)".into()
+    } else {
+        "amplitude (m)".into()
+    }
+}
+
+/// `m` or `m pk-pk`, for the polar axes and the report.
+fn axis_unit(scale: f64) -> &'static str {
+    if scale == 2.0 {
+        "m pk-pk"
+    } else {
+        "m"
     }
 }
 
@@ -452,19 +477,36 @@ fn csv(speeds_rpm: &[f64], r: &Sweep, scale: f64, unit: &str) -> Vec<u8> {
     csv.into_bytes()
 }
 
-/// The plot's speeds (rad/s): the grid and 161 more across each peak's half-power band (four
-/// half-widths each side; a grid step each side where AF is undefined), inside the grid's range.
+/// The plot's speeds (rad/s): the grid and 81 more across each peak's half-power band (four
+/// half-widths each side; a grid step each side where AF is undefined), inside the grid's range;
+/// peaks of several points at nearly the same speed share their samples, and at most 64 such
+/// clusters get them (a real response has a few; this bounds the plot).
 fn plot_speeds(speeds: &[f64], peaks: &[Vec<ResponsePeak>]) -> Vec<f64> {
     let (first, last) = (speeds[0], *speeds.last().unwrap_or(&speeds[0]));
+    let mut spans: Vec<(f64, f64)> = peaks
+        .iter()
+        .flatten()
+        .map(|k| {
+            let half = match (k.lower.speed(), k.upper.speed()) {
+                (Some(a), Some(b)) => 4.0 * 0.5 * (b - a),
+                _ => (k.speed - k.grid_speed).abs().max(1e-3 * k.speed),
+            };
+            ((k.speed - half).max(first), (k.speed + half).min(last))
+        })
+        .collect();
+    spans.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut v = speeds.to_vec();
-    for k in peaks.iter().flatten() {
-        let half = match (k.lower.speed(), k.upper.speed()) {
-            (Some(a), Some(b)) => 4.0 * 0.5 * (b - a),
-            _ => (k.speed - k.grid_speed).abs().max(1e-3 * k.speed),
-        };
-        let (a, b) = ((k.speed - half).max(first), (k.speed + half).min(last));
-        v.extend((0..=160).map(|i| a + (b - a) * i as f64 / 160.0));
-        v.push(k.speed);
+    let mut covered = f64::NEG_INFINITY;
+    let mut n = 0;
+    for (a, b) in spans {
+        // A span centred inside the previous one (the same peak at another point) adds
+        // nothing visible.
+        if 0.5 * (a + b) <= covered || n >= 64 {
+            continue;
+        }
+        v.extend((0..=80).map(|i| a + (b - a) * i as f64 / 80.0));
+        covered = b;
+        n += 1;
     }
     v.sort_by(f64::total_cmp);
     v.dedup();
@@ -497,7 +539,6 @@ fn bode(
     margins: &[Vec<Option<Margin>>],
     range: Option<(f64, f64)>,
     scale: f64,
-    unit: &str,
 ) -> Figure {
     let rpm = units::rad_s_to_rpm;
     let x_range = Some((speeds_rpm[0], *speeds_rpm.last().unwrap_or(&speeds_rpm[0])));
@@ -534,18 +575,23 @@ fn bode(
                 format!("Nc {:.0} rpm, {af}{sm}", rpm(k.speed))
             })
             .collect();
-        let title = if figures.is_empty() {
-            format!("\"{point}\": no peak in range")
-        } else if figures.len() <= 2 {
-            format!("\"{point}\": {}", figures.join("; "))
-        } else {
-            format!(
-                "\"{point}\": {}; +{} more peaks",
-                figures[..2].join("; "),
-                figures.len() - 2
-            )
+        // The largest peak in the title (a longer title would not fit); the rest are marked
+        // on the curve and listed in summary.json.
+        let largest = peaks[p]
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.amplitude.total_cmp(&b.1.amplitude))
+            .map(|(i, _)| i);
+        let title = match largest {
+            None => format!("\"{point}\": no peak in range"),
+            Some(i) if figures.len() == 1 => format!("\"{point}\": {}", figures[i]),
+            Some(i) => format!(
+                "\"{point}\": {} (+{} more peaks)",
+                figures[i],
+                figures.len() - 1
+            ),
         };
-        let mut amp = Panel::new(title, "speed (rpm)", format!("amplitude ({unit})"));
+        let mut amp = Panel::new(title, "speed (rpm)", amplitude_label(scale));
         amp.log_y = true;
         amp.legend = Legend::LowerRight;
         amp.x_range = x_range;
@@ -683,7 +729,6 @@ fn polar(
     r: &Sweep,
     at_peaks: &[Vec<whirl_core::analysis::unbalance::PointResponse>],
     scale: f64,
-    unit: &str,
 ) -> Figure {
     let mut panels = Vec::new();
     for (p, point) in r.points.iter().enumerate() {
@@ -693,8 +738,8 @@ fn polar(
                 num(speeds_rpm[0]),
                 num(*speeds_rpm.last().unwrap_or(&0.0))
             ),
-            format!("A cos(phi) ({unit})"),
-            format!("A sin(phi) ({unit})"),
+            format!("A cos(phi) ({})", axis_unit(scale)),
+            format!("A sin(phi) ({})", axis_unit(scale)),
         );
         panel.equal_aspect = true;
         panel.legend = Legend::Outside;

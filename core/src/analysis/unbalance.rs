@@ -32,13 +32,15 @@
 //! response peak; its critical speed `N_c` is refined by golden-section search on the exact
 //! response between its grid neighbours. The half-power points `N_1 < N_c < N_2` are where the
 //! response falls to `A_peak / sqrt(2)` (API 684's "0.707 x peak"), refined by bisection on the
-//! exact response; the amplification factor is `AF = N_c / (N_2 - N_1)` (API 684 2nd ed.,
-//! 2.6.2.1 / API 617 8th ed., 4.8.2.1). A half-power point that is not reached inside the speed
+//! exact response; the amplification factor is `AF = N_c / (N_2 - N_1)` (API RP 684 and API 617,
+//! the clauses ross-report's `report/analysis.py` cites as API 684 SP6.8.2.1). A half-power point that is not reached inside the speed
 //! range, or not before the response rises to another peak, leaves AF undefined, and the result
 //! says which.
 //!
-//! Separation margins against an operating range `[N_min, N_max]` ([`separation_margin`], API
-//! 684 2nd ed. 2.6.2.10, API 617 8th ed. 4.8.2.10):
+//! Separation margins against an operating range `[N_min, N_max]` ([`separation_margin`]; API
+//! RP 684 and API 617, cited by ross-report as API 684 SP6.8.2.10; the actual margin below the
+//! range as a percentage of the minimum speed, as API 617 words it, where ross-report divides by
+//! `N_c`):
 //!
 //! - `AF < 2.5`: the response is critically damped; no separation margin is required;
 //! - `AF >= 2.5`, `N_c` below `N_min`: required `SM = min(16, 17 (1 - 1 / (AF - 1.5)))` % of
@@ -54,6 +56,17 @@
 //! also needs the sweep to cover the band where a critical speed could fail,
 //! `[0.84 N_min, 1.26 N_max]` ([`coverage_band`]), since a peak outside the swept speeds is not
 //! seen.
+//!
+//! # Calling it
+//!
+//! ```text
+//! let solver = UnbalanceSolver::new(model.as_ref())?;      // refuses non-rotors, no unbalance
+//! let r = solver.sweep(&speeds_rad_s)?;                    // r.response[speed][point]
+//! let at = solver.response(speed)?;                        // one speed: at[point].x.amplitude, .phase_deg
+//! let (qc, qs) = solver.dof_response(speed)?;              // every DOF: q = qc cos + qs sin
+//! let peaks = solver.peaks(&r, point)?;                    // N_c, N_1, N_2, AF per peak
+//! let m = separation_margin(n_c_rpm, peaks[0].amplification_factor, (min_rpm, max_rpm));
+//! ```
 
 use super::campbell::Instability;
 use super::harmonic::{dot, ellipse_max_radius, HarmonicWork, LinearMatrices};
@@ -397,6 +410,18 @@ impl UnbalanceSolver {
     /// thread), with the stability of the linear system at each speed
     /// ([`STABILITY_MAX_NDOF`]).
     pub fn sweep(&self, speeds: &[f64]) -> Result<UnbalanceResponse> {
+        self.sweep_checked(speeds, self.ndof() <= STABILITY_MAX_NDOF)
+    }
+
+    /// [`UnbalanceSolver::sweep`] without the stability check (`unstable` empty, not noted):
+    /// for extra samples of a sweep whose stability is already known (a plot's dense speeds).
+    pub fn sweep_unchecked(&self, speeds: &[f64]) -> Result<UnbalanceResponse> {
+        let mut r = self.sweep_checked(speeds, false)?;
+        r.notes.retain(|n| !n.starts_with("stability not checked"));
+        Ok(r)
+    }
+
+    fn sweep_checked(&self, speeds: &[f64], check_stability: bool) -> Result<UnbalanceResponse> {
         if let Some((i, w)) = speeds
             .iter()
             .enumerate()
@@ -411,7 +436,6 @@ impl UnbalanceSolver {
             ));
         }
         let np = self.points.len();
-        let check_stability = self.ndof() <= STABILITY_MAX_NDOF;
         let per_speed = speeds
             .par_iter()
             .with_min_len(8)
@@ -433,7 +457,7 @@ impl UnbalanceSolver {
             )
             .collect::<Result<Vec<_>>>()?;
         let mut notes = self.notes.clone();
-        if !check_stability {
+        if !check_stability && self.ndof() > STABILITY_MAX_NDOF {
             notes.push(format!(
                 "stability not checked ({} DOFs > {STABILITY_MAX_NDOF}): run a campbell analysis for the log decrements",
                 self.ndof()
@@ -608,13 +632,14 @@ impl UnbalanceWork {
     }
 }
 
-/// Golden-section search for the maximum of `f` on `[a, b]`, to 1e-12 relative in speed.
+/// Golden-section search for the maximum of `f` on `[a, b]`, to 1e-10 relative in speed (the
+/// maximum's value is flat there to ~1e-20 relative: far below what any figure needs).
 fn golden_max(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64) -> Result<(f64, f64)> {
     let g = (5.0_f64.sqrt() - 1.0) / 2.0;
     let (mut a, mut b) = (a, b);
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
     let (mut fc, mut fd) = (f(c)?, f(d)?);
-    while (b - a) > 1e-12 * b.abs().max(1e-300) {
+    while (b - a) > 1e-10 * b.abs().max(1e-300) {
         if fc > fd {
             b = d;
             d = c;
@@ -695,7 +720,7 @@ fn half_power(
             // f(lo) < level <= f(hi) (lo, hi in either order).
             for _ in 0..200 {
                 let mid = 0.5 * (lo + hi);
-                if (hi - lo).abs() <= 1e-13 * hi.abs().max(lo.abs()) || mid == lo || mid == hi {
+                if (hi - lo).abs() <= 1e-12 * hi.abs().max(lo.abs()) || mid == lo || mid == hi {
                     break;
                 }
                 if f(mid)? < level {
@@ -774,7 +799,7 @@ pub const MAX_SM_ABOVE_PCT: f64 = 26.0;
 pub const AF_CRITICALLY_DAMPED: f64 = 2.5;
 
 /// The required separation margin (%) of a critical speed with amplification factor `af` on
-/// `position`'s side of the operating range (API 684 2nd ed. 2.6.2.10): `None` when none is
+/// `position`'s side of the operating range (API 684, see the module doc): `None` when none is
 /// required (`af < 2.5`) and for a critical speed inside the range (which fails for `af >= 2.5`).
 pub fn required_separation_margin(af: f64, position: Position) -> Option<f64> {
     if af < AF_CRITICALLY_DAMPED {
@@ -1131,7 +1156,7 @@ mod tests {
         assert!(peaks[1].lower.speed().is_some() && peaks[1].amplification_factor.is_some());
     }
 
-    /// Hand calculations of API 684 2.6.2.10.
+    /// Hand calculations of the API 684 separation margins.
     #[test]
     fn separation_margins_by_hand() {
         // AF = 5.5: 17 (1 - 1/4) = 12.75 % below, 22.75 % above.
