@@ -309,7 +309,7 @@ impl super::Analysis for ModeShapes {
                 modes_json.push(e);
                 if ctx.plots {
                     let title = format!(
-                        "mode {}: {:.3} Hz{}, zeta {:.3e}",
+                        "mode {}: {:.3} Hz{}, zeta {}",
                         k + 1,
                         m.mode.frequency_hz,
                         if has_whirl {
@@ -317,7 +317,7 @@ impl super::Analysis for ModeShapes {
                         } else {
                             String::new()
                         },
-                        m.mode.damping_ratio
+                        zeta_text(m.mode.damping_ratio)
                     );
                     panels.push(if shaft {
                         shaft_panel(&title, &locs, &s)
@@ -449,5 +449,15 @@ mod tests {
         assert_eq!(point_whirl(one, -i, -1.0), Whirl::Backward);
         assert_eq!(point_whirl(one, i, 1.0), Whirl::Backward);
         assert_eq!(point_whirl(one, one, 1.0), Whirl::None);
+    }
+}
+
+/// A damping ratio for a plot title: `0` for an undamped mode (no `-0.000e0` from round-off),
+/// four significant digits otherwise.
+fn zeta_text(zeta: f64) -> String {
+    if zeta.abs() < 1e-12 {
+        "0".into()
+    } else {
+        format!("{zeta:.4e}")
     }
 }

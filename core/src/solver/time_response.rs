@@ -94,9 +94,11 @@ pub struct TimeResponseParams {
     #[schemars(extend("x-unit" = "rpm", "x-default" = "the model's speed"))]
     pub speeds_rpm: Option<crate::Values>,
     /// integrate a reduced model: { modes = N, static_correction = true } (Craig-Bampton on the
-    /// nonlinear bearings' DOFs, see docs/fe-rotor.md); the DOF columns are then the reduced
-    /// coordinates, the output points stay physical, summary.json reports the error against
-    /// the full model. Applied by the analysis ([`crate::reduction::ReductionConfig::reduce`])
+    /// nonlinear bearings' DOFs, docs/reduction.md); the DOF columns are then the reduced
+    /// coordinates (mode_k, static_k: the displacement of the output point the mode moves
+    /// most, m), the output points stay physical, summary.json reports the error against the
+    /// full model. The analysis plugin applies it (a library caller wraps the model in
+    /// `whirl_core::reduction::Reduced` itself)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-default" = "none (the full model)"))]
     pub reduction: Option<crate::reduction::ReductionConfig>,

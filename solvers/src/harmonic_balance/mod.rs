@@ -347,9 +347,9 @@ pub struct HarmonicBalanceParams {
     #[schemars(extend("x-unit" = "rpm", "x-default" = "the model's speed"))]
     pub speeds_rpm: Option<Vec<f64>>,
     /// solve on a reduced model: { modes = N, static_correction = true } (Craig-Bampton on the
-    /// nonlinear bearings' DOFs, see docs/fe-rotor.md); amplitudes at the output points stay
-    /// physical, summary.json reports the error against the full model. Applied by the
-    /// analysis (`whirl_core::reduction::ReductionConfig::reduce`)
+    /// nonlinear bearings' DOFs, docs/reduction.md); amplitudes at the output points stay
+    /// physical, summary.json reports the error against the full model. The analysis plugin
+    /// applies it (a library caller wraps the model in `whirl_core::reduction::Reduced`)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-default" = "none (the full model)"))]
     pub reduction: Option<whirl_core::reduction::ReductionConfig>,
