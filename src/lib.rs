@@ -20,6 +20,7 @@
 
 pub mod analyses;
 pub mod cli;
+pub mod columns;
 pub mod config;
 pub mod output;
 pub mod plot;

@@ -59,6 +59,8 @@ pub enum Line {
     None,
     Solid,
     Dashed,
+    /// Short dashes, for a third series style.
+    Dotted,
 }
 
 /// The marker drawn at each point.
@@ -139,6 +141,51 @@ impl Series {
         self.width = width;
         self
     }
+
+    /// The `i`-th of three line styles (solid, dashed, dotted), so that curves drawn over one
+    /// another stay apart.
+    pub fn dash_index(mut self, i: usize) -> Self {
+        if self.line != Line::None {
+            self.line = [Line::Solid, Line::Dashed, Line::Dotted][i % 3];
+        }
+        self
+    }
+}
+
+/// A text label at a data point (a peak's frequency, a bifurcation's kind), drawn just above
+/// and right of it.
+#[derive(Clone, Debug)]
+pub struct Annotation {
+    pub at: (f64, f64),
+    pub text: String,
+    pub color: RGBColor,
+}
+
+impl Annotation {
+    pub fn new(at: (f64, f64), text: impl Into<String>, color: RGBColor) -> Self {
+        Annotation {
+            at,
+            text: text.into(),
+            color,
+        }
+    }
+}
+
+/// An arrow from `from` to `to` (data coordinates), its head at `to` (a whirl direction).
+#[derive(Clone, Debug)]
+pub struct Arrow {
+    pub from: (f64, f64),
+    pub to: (f64, f64),
+    pub color: RGBColor,
+}
+
+/// An x range shaded over the panel's height (an unstable range), with an optional legend
+/// text.
+#[derive(Clone, Debug)]
+pub struct Span {
+    pub x: (f64, f64),
+    pub color: RGBColor,
+    pub label: Option<String>,
 }
 
 /// Where a panel's legend goes.
@@ -165,10 +212,18 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Logarithmic y axis (points with y <= 0 are left out).
     pub log_y: bool,
+    /// Logarithmic x axis (points with x <= 0 are left out).
+    pub log_x: bool,
     /// Same scale on both axes (orbits): the ranges are widened to match the pixel aspect.
     pub equal_aspect: bool,
     pub legend: Legend,
     pub series: Vec<Series>,
+    /// Text labels at data points, drawn over the series.
+    pub annotations: Vec<Annotation>,
+    /// Arrows, drawn over the series.
+    pub arrows: Vec<Arrow>,
+    /// Shaded x ranges, drawn under the series.
+    pub spans: Vec<Span>,
 }
 
 impl Panel {
@@ -185,9 +240,13 @@ impl Panel {
             x_range: None,
             y_range: None,
             log_y: false,
+            log_x: false,
             equal_aspect: false,
             legend: Legend::UpperRight,
             series: Vec::new(),
+            annotations: Vec::new(),
+            arrows: Vec::new(),
+            spans: Vec::new(),
         }
     }
 }
@@ -306,7 +365,10 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     let mut yr = (f64::INFINITY, f64::NEG_INFINITY);
     for s in &panel.series {
         for &(x, y) in &s.points {
-            if !(x.is_finite() && y.is_finite()) || (panel.log_y && y <= 0.0) {
+            if !(x.is_finite() && y.is_finite())
+                || (panel.log_y && y <= 0.0)
+                || (panel.log_x && x <= 0.0)
+            {
                 continue;
             }
             xr = (xr.0.min(x), xr.1.max(x));
@@ -326,7 +388,10 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
             (r.0 - d, r.0 + d)
         }
     };
-    let xr = fix(xr, false);
+    let mut xr = fix(xr, panel.log_x);
+    if panel.log_x {
+        xr = (xr.0 / 1.5, xr.1 * 1.5);
+    }
     let mut yr = fix(yr, panel.log_y);
     if panel.log_y {
         // A decade of headroom is too much; a factor of 2 keeps the peaks off the frame.
@@ -387,16 +452,32 @@ fn draw_panel<DB: DrawingBackend>(
     if panel.legend == Legend::Outside {
         builder.margin_right(OUTSIDE_LEGEND_WIDTH + margin);
     }
-    let entries = if panel.log_y {
-        let chart = builder
-            .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-            .map_err(plot_error)?;
-        fill_chart(chart, panel, raster)?
-    } else {
-        let chart = builder
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(plot_error)?;
-        fill_chart(chart, panel, raster)?
+    let yr = (y0, y1);
+    let entries = match (panel.log_x, panel.log_y) {
+        (false, true) => {
+            let chart = builder
+                .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                .map_err(plot_error)?;
+            fill_chart(chart, panel, raster, yr)?
+        }
+        (false, false) => {
+            let chart = builder
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(plot_error)?;
+            fill_chart(chart, panel, raster, yr)?
+        }
+        (true, true) => {
+            let chart = builder
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(plot_error)?;
+            fill_chart(chart, panel, raster, yr)?
+        }
+        (true, false) => {
+            let chart = builder
+                .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                .map_err(plot_error)?;
+            fill_chart(chart, panel, raster, yr)?
+        }
     };
     if panel.legend == Legend::Outside && !entries.is_empty() {
         draw_outside_legend(area, &entries, margin)?;
@@ -444,18 +525,22 @@ fn draw_outside_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-fn fill_chart<'a, DB, Y>(
-    mut chart: ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>,
+fn fill_chart<'a, DB, X, Y>(
+    mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
     panel: &Panel,
     raster: bool,
+    y_range: (f64, f64),
 ) -> Result<Vec<LegendEntry>>
 where
     DB: DrawingBackend + 'a,
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64>
+        + plotters::coord::ranged1d::ValueFormatter<f64>,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>
         + plotters::coord::ranged1d::ValueFormatter<f64>,
 {
     chart
         .configure_mesh()
+        .x_labels(if panel.log_x { 6 } else { 10 })
         .x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
         .x_label_formatter(&|v| tick_label(*v))
@@ -469,6 +554,26 @@ where
     let log = panel.log_y;
     let mut any_label = false;
     let mut entries = Vec::new();
+    for sp in &panel.spans {
+        let style = ShapeStyle::from(&sp.color.mix(0.18)).filled();
+        let ann = chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(sp.x.0, y_range.0), (sp.x.1, y_range.1)],
+                style,
+            )))
+            .map_err(plot_error)?;
+        if let Some(label) = &sp.label {
+            let c = sp.color;
+            ann.label(label.clone()).legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 24, y + 5)], c.mix(0.3).filled())
+            });
+            entries.push(LegendEntry {
+                label: label.clone(),
+                glyph: legend_glyph(0, 0, sp.color, 10, Line::Solid, Marker::None),
+            });
+            any_label = true;
+        }
+    }
     for s in &panel.series {
         if let Some(label) = &s.label {
             entries.push(LegendEntry {
@@ -482,7 +587,9 @@ where
             .points
             .iter()
             .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || *y > 0.0))
+            .filter(|(x, y)| {
+                x.is_finite() && y.is_finite() && (!log || *y > 0.0) && (!panel.log_x || *x > 0.0)
+            })
             .collect();
         let style = ShapeStyle::from(&s.color).stroke_width(s.width);
         let color = s.color;
@@ -492,8 +599,12 @@ where
         let mut labelled = false;
         match s.line {
             Line::None => {}
-            Line::Solid | Line::Dashed => {
-                let ann = if s.line == Line::Solid {
+            Line::Solid | Line::Dashed | Line::Dotted => {
+                let ann = if s.line == Line::Dotted {
+                    chart
+                        .draw_series(DashedLineSeries::new(pts.clone(), 2, 4, style))
+                        .map_err(plot_error)?
+                } else if s.line == Line::Solid {
                     chart
                         .draw_series(std::iter::once(Polyline {
                             points: pts.clone(),
@@ -508,18 +619,10 @@ where
                         .map_err(plot_error)?
                 };
                 if let Some(label) = &s.label {
-                    let dashed = s.line == Line::Dashed;
+                    let line = s.line;
                     let marker = s.marker;
-                    ann.label(label).legend(move |(x, y)| {
-                        legend_glyph(
-                            x,
-                            y,
-                            color,
-                            width,
-                            if dashed { Line::Dashed } else { Line::Solid },
-                            marker,
-                        )
-                    });
+                    ann.label(label)
+                        .legend(move |(x, y)| legend_glyph(x, y, color, width, line, marker));
                     labelled = true;
                     any_label = true;
                 }
@@ -564,6 +667,45 @@ where
                 }
             }
         }
+    }
+    for a in &panel.arrows {
+        let (p0, p1) = (chart.backend_coord(&a.from), chart.backend_coord(&a.to));
+        let (dx, dy) = ((p1.0 - p0.0) as f64, (p1.1 - p0.1) as f64);
+        let len = dx.hypot(dy);
+        let style = ShapeStyle::from(&a.color).stroke_width(2);
+        chart
+            .draw_series(std::iter::once(PathElement::new(vec![a.from, a.to], style)))
+            .map_err(plot_error)?;
+        if len > 0.0 {
+            // A filled head of 16 px along the arrow, 6 px each side.
+            let (ux, uy) = (dx / len, dy / len);
+            let back = |s: f64| {
+                (
+                    (-16.0 * ux + s * uy).round() as i32,
+                    (-16.0 * uy - s * ux).round() as i32,
+                )
+            };
+            let head = vec![(0, 0), back(6.5), back(-6.5)];
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(a.to) + Polygon::new(head, a.color.filled()),
+                ))
+                .map_err(plot_error)?;
+        }
+    }
+    for a in &panel.annotations {
+        if !(a.at.0.is_finite() && a.at.1.is_finite())
+            || (log && a.at.1 <= 0.0)
+            || (panel.log_x && a.at.0 <= 0.0)
+        {
+            continue;
+        }
+        let font = (FAMILY, 14).into_font().color(&a.color);
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(a.at) + Text::new(a.text.clone(), (5, -18), font),
+            ))
+            .map_err(plot_error)?;
     }
     if any_label && !matches!(panel.legend, Legend::Hidden | Legend::Outside) {
         let pos = match panel.legend {
@@ -728,6 +870,11 @@ impl<DB: DrawingBackend> Drawable<DB> for LegendGlyph {
             Line::Dashed => {
                 backend.draw_line((x, y), (x + 9, y), &stroke)?;
                 backend.draw_line((x + 15, y), (x + 24, y), &stroke)?;
+            }
+            Line::Dotted => {
+                for k in 0..5 {
+                    backend.draw_line((x + 5 * k, y), (x + 5 * k + 2, y), &stroke)?;
+                }
             }
         }
         let (mx, my) = (x + 12, y);

@@ -6,15 +6,23 @@
 //! `summary.json` lists every file of the run and has one entry per analysis name:
 //!
 //! ```json
-//! { "whirl_version": "...", "config": "...", "model": "...", "excitations": ["..."],
+//! { "whirl_version": "...", "config": "...", "model": "...",
+//!   "model_config": { "model": { "type": "rigid_rotor", ... }, "excitations": [...] },
+//!   "parameters": [{ "name": "speed", "unit": "rad/s", "value": 104.7, "meaning": "..." }, ...],
+//!   "excitations": ["..."],
 //!   "files": ["<name>.csv", ...],
 //!   "analyses": { "<name>": { "type": "campbell", "wall_time_s": 0.01, "complete": true,
-//!                             "files": ["<name>.csv", ...], "notes": [...],
-//!                             "warnings": [...], ... } } }
+//!                             "files": ["<name>.csv", ...],
+//!                             "columns": { "<name>.csv": { "speed_rpm": "rpm", ... } },
+//!                             "notes": [...], "warnings": [...], ... } } }
 //! ```
 //!
-//! where `...` are the analysis' own figures (critical speeds, peaks, amplitudes); an
-//! incomplete analysis has `"complete": false` and `"incomplete": "<why>"`.
+//! where `model_config` is the config's `[model]` and `[[excitations]]` as parsed (defaults
+//! filled in, config units), `parameters` the built model's named parameters in SI
+//! ([`whirl_core::Model::parameters`]), `columns` the unit of every column of every CSV
+//! ([`crate::columns`]: `"-"` dimensionless, `"text"` a text column) and `...` the analysis'
+//! own figures (critical speeds, peaks, amplitudes); an incomplete analysis has
+//! `"complete": false` and `"incomplete": "<why>"`.
 
 use crate::analyses::{Context, OutputFile};
 use crate::config::Config;
@@ -119,6 +127,7 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
             "files".into(),
             json!(out.files.iter().map(|f| f.name.clone()).collect::<Vec<_>>()),
         );
+        entry.insert("columns".into(), crate::columns::units_json(&out.files));
         entry.insert("notes".into(), json!(out.notes));
         entry.insert("warnings".into(), json!(out.warnings));
         for (k, v) in out.summary {
@@ -157,6 +166,8 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
         "whirl_version": env!("CARGO_PKG_VERSION"),
         "config": source,
         "model": config.model.describe(),
+        "model_config": model_config_json(config)?,
+        "parameters": parameters_json(model.as_ref())?,
         "excitations": config.excitations.iter().map(|e| e.describe()).collect::<Vec<_>>(),
         "analyses": entries,
     });
@@ -167,6 +178,30 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
         bytes: (text + "\n").into_bytes(),
     });
     Ok(report)
+}
+
+/// The `[model]` table as parsed (its `type` and every field, defaults filled in, in the
+/// config's units: `speed_rpm` in rpm), and the `[[excitations]]` likewise.
+fn model_config_json(config: &Config) -> Result<Value> {
+    let model = crate::analyses::summary_value("model_config", &config.model)?;
+    let excitations = config
+        .excitations
+        .iter()
+        .enumerate()
+        .map(|(i, e)| crate::analyses::summary_value(&format!("model_config.excitations[{i}]"), e))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(json!({ "model": model, "excitations": excitations }))
+}
+
+/// The built model's named parameters ([`whirl_core::Model::parameters`]), SI: `name`,
+/// `unit`, `value`, `meaning` each.
+fn parameters_json(model: &dyn whirl_core::Model) -> Result<Value> {
+    let list: Vec<Value> = model
+        .parameters()
+        .iter()
+        .map(|p| json!({ "name": p.name, "unit": p.unit, "value": p.value, "meaning": p.meaning }))
+        .collect();
+    crate::analyses::summary_value("parameters", &list)
 }
 
 /// Writes the report's files into `out_dir`, all or nothing, after adding the list of every

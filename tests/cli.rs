@@ -148,9 +148,9 @@ fn paper_fig7_runs_and_writes_the_contract() {
         [
             "speed_rpm",
             "frequency_hz",
-            "amax_disk",
-            "amax_left",
-            "amax_right"
+            "amax_over_x0_disk",
+            "amax_over_x0_left",
+            "amax_over_x0_right"
         ]
     );
     assert_eq!(rows.len(), 6 * 5901);
@@ -561,15 +561,15 @@ fn harmonic_response_of_the_unbalance_is_the_circular_orbit() {
             .expect("json");
     let h = &s["analyses"]["steady_state"];
     assert_eq!(h["harmonics"].as_array().expect("harmonics").len(), 1);
-    let one = h["harmonics"][0]["points"]["disk"]["amax"]
+    let one = h["harmonics"][0]["points"]["disk"]["major_m"]
         .as_f64()
-        .expect("amax");
+        .expect("major_m");
     let total = h["amax"]["disk"].as_f64().expect("amax");
     assert!((one - total).abs() < 1e-9 * one, "{one} vs {total}");
     let x = &h["harmonics"][0]["points"]["disk"];
     let (xa, ya) = (
-        x["x_amplitude"].as_f64().expect("x"),
-        x["y_amplitude"].as_f64().expect("y"),
+        x["x_amplitude_m"].as_f64().expect("x"),
+        x["y_amplitude_m"].as_f64().expect("y"),
     );
     assert!(
         (xa - ya).abs() < 1e-9 * xa && (xa - total).abs() < 1e-9 * xa,
@@ -577,7 +577,12 @@ fn harmonic_response_of_the_unbalance_is_the_circular_orbit() {
     );
     assert_eq!(
         files_in(&dir.path().join("o")),
-        ["steady_state.csv", "steady_state_orbit.csv", "summary.json"]
+        [
+            "steady_state.csv",
+            "steady_state_amax.csv",
+            "steady_state_orbit.csv",
+            "summary.json"
+        ]
     );
 }
 

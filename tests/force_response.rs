@@ -174,7 +174,7 @@ fn a_force_at_rest_has_its_section_at_the_force_period_and_the_closed_form_stead
     let (h, rows) = csv(&dir.path().join("out/forced_poincare.csv"));
     assert_eq!(rows.len(), 22, "t = k/7 for k = 0..=21 in [0, 3]");
     for (k, r) in rows.iter().enumerate() {
-        assert!((r[col(&h, "t")] - k as f64 / 7.0).abs() < 1e-12, "{r:?}");
+        assert!((r[col(&h, "t_s")] - k as f64 / 7.0).abs() < 1e-12, "{r:?}");
     }
 
     let w = 2.0 * PI * 7.0;
@@ -187,9 +187,12 @@ fn a_force_at_rest_has_its_section_at_the_force_period_and_the_closed_form_stead
     assert!(rows.len() > 29_000);
     let mut worst: f64 = 0.0;
     for r in &rows {
-        let t = r[col(&h, "t")];
+        let t = r[col(&h, "t_s")];
         let (sn, cs) = (w * t).sin_cos();
-        for (i, name) in ["x", "y", "z", "theta_x", "theta_y"].iter().enumerate() {
+        for (i, name) in ["x_m", "y_m", "z_m", "theta_x_rad", "theta_y_rad"]
+            .iter()
+            .enumerate()
+        {
             // Im((re + i im) (cos + i sin)) = re sin + im cos.
             let exact = f0 * (x[i].0 * sn + x[i].1 * cs);
             worst = worst.max((r[col(&h, name)] - exact).abs());
@@ -206,7 +209,7 @@ fn a_force_at_rest_has_its_section_at_the_force_period_and_the_closed_form_stead
         .iter()
         .find(|r| (r[col(&h, "frequency_hz")] - 7.0).abs() < 1e-9)
         .expect("7 Hz on the grid");
-    let disk = r[col(&h, "amax_disk")];
+    let disk = r[col(&h, "amax_over_f0_disk_m_per_N")];
     assert!(
         (disk - amp / f0).abs() < 1e-9 * amp / f0,
         "{disk} vs {}",
@@ -234,8 +237,14 @@ continuation = { parameter = "excitations[0].amplitude", start = 100.0, stop = 2
     ok(&out);
     let (h, rows) = csv(&dir.path().join("out/amplitude.csv"));
     assert_eq!(h[0], "excitations_0_amplitude_N", "{h:?}");
-    for d in ["x", "y", "z", "theta_x", "theta_y"] {
-        col(&h, &format!("{d}_h1"));
+    for d in [
+        "x_h1_m",
+        "y_h1_m",
+        "z_h1_m",
+        "theta_x_h1_rad",
+        "theta_y_h1_rad",
+    ] {
+        col(&h, &format!("amp_{d}"));
     }
     let x = receptance_x(2.0 * PI * 7.0);
     let per_newton = x[0].0.hypot(x[0].1);
@@ -244,12 +253,12 @@ continuation = { parameter = "excitations[0].amplitude", start = 100.0, stop = 2
     assert!((first - 100.0).abs() < 1e-9 && (last - 2000.0).abs() < 1e-9);
     for r in &rows {
         let f = r[0];
-        let ratio = r[col(&h, "amp_x")] / f;
+        let ratio = r[col(&h, "max_abs_x_m")] / f;
         assert!(
             (ratio - per_newton).abs() < 1e-9 * per_newton,
             "at {f} N: {ratio:e} vs {per_newton:e}"
         );
-        assert!((r[col(&h, "x_h1")] / f - per_newton).abs() < 1e-9 * per_newton);
+        assert!((r[col(&h, "amp_x_h1_m")] / f - per_newton).abs() < 1e-9 * per_newton);
     }
     let s = summary(dir.path());
     assert_eq!(
@@ -332,7 +341,7 @@ fn time_response_runs_a_list_of_speeds() {
     let s = summary(dir.path());
     let name = "orbit".to_string();
     let (h, rows) = csv(&dir.path().join(format!("out/{name}.csv")));
-    assert_eq!(&h[..3], &["speed_rpm", "t", "x"]);
+    assert_eq!(&h[..3], &["speed_rpm", "t_s", "x_m"]);
     let at = |rpm: f64| rows.iter().filter(|r| r[0] == rpm).count();
     assert_eq!(at(500.0) + at(1000.0), rows.len());
     assert_eq!(at(500.0), at(1000.0));

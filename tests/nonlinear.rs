@@ -80,7 +80,16 @@ fn fig14_short() -> String {
 }
 
 const HISTORY: [&str; 10] = [
-    "t", "x", "y", "z", "theta_x", "theta_y", "x_left", "y_left", "x_right", "y_right",
+    "t_s",
+    "x_m",
+    "y_m",
+    "z_m",
+    "theta_x_rad",
+    "theta_y_rad",
+    "x_left_m",
+    "y_left_m",
+    "x_right_m",
+    "y_right_m",
 ];
 
 #[test]
@@ -125,7 +134,8 @@ fn time_response_writes_history_spectrum_poincare_and_verdict() {
     assert_eq!(&header(&o.join("orbit.csv"))[..10], &HISTORY);
     let fft = header(&o.join("orbit_fft.csv"));
     assert_eq!(fft[0], "frequency_hz");
-    assert_eq!(&fft[1..10], &HISTORY[1..]);
+    let amp: Vec<String> = HISTORY[1..].iter().map(|c| format!("amp_{c}")).collect();
+    assert_eq!(&fft[1..10], &amp[..]);
     assert_eq!(&header(&o.join("orbit_poincare.csv"))[..10], &HISTORY);
     for plot in ["orbit_orbit", "orbit_fft", "orbit_poincare"] {
         for ext in ["svg", "png"] {
@@ -148,15 +158,19 @@ fn time_response_writes_history_spectrum_poincare_and_verdict() {
         assert!(a["solver"][k].is_number(), "{k}: {a}");
     }
     assert_eq!(a["solver"]["solver"], "dopri5");
-    // The x spectrum peaks at the spin frequency fs = 16.67 Hz.
+    // The x spectrum peaks at the spin frequency fs = 16.67 Hz: order 1 of the spin, `1x`.
     let x = a["peaks"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|p| p["column"] == "x")
+        .find(|p| p["column"] == "x_m")
         .unwrap();
+    assert_eq!(x["unit"], "m");
     let f0 = x["peaks"][0]["frequency_hz"].as_f64().unwrap();
     assert!((f0 - 1000.0 / 60.0).abs() < 0.5, "{f0}");
+    let order = x["peaks"][0]["order"].as_f64().unwrap();
+    assert!((order - f0 / (1000.0 / 60.0)).abs() < 1e-12, "{order}");
+    assert_eq!(x["peaks"][0]["order_label"], "1x");
 }
 
 #[test]
@@ -243,7 +257,16 @@ fn harmonic_balance_single_point_and_continuation() {
     let o = dir.path().join("out");
     let h = header(&o.join("hb_linear.csv"));
     assert_eq!(h[0], "speed_rpm");
-    for c in ["amax_disk", "amax_left", "amax_right", "x_h1", "stable"] {
+    for c in [
+        "amax_disk_m",
+        "amax_left_m",
+        "amax_right_m",
+        "max_abs_x_m",
+        "amp_x_h1_m",
+        "amp_theta_x_h1_rad",
+        "stable",
+        "leading_exponent_imag_rad_per_s",
+    ] {
         assert!(h.iter().any(|x| x == c), "{c} in {h:?}");
     }
     assert!(!header(&o.join("hb_linear_harmonics.csv")).is_empty());
@@ -358,11 +381,13 @@ fn rapier_crosscheck_run_and_subcommand() {
     assert_eq!(
         header(&o.join("crosscheck.csv")),
         [
-            "dt",
+            "dt_s",
             "quantity",
             "kind",
-            "ode",
-            "rapier",
+            "ode_m",
+            "rapier_m",
+            "ode_hz",
+            "rapier_hz",
             "relative_difference"
         ]
     );

@@ -160,7 +160,7 @@ fn a_vanishing_speed_writes_no_nan() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for f in ["hr.csv", "hr_orbit.csv", "summary.json"] {
+    for f in ["hr.csv", "hr_amax.csv", "hr_orbit.csv", "summary.json"] {
         let t = std::fs::read_to_string(dir.path().join("out").join(f)).unwrap();
         let lower = t.to_lowercase();
         assert!(

@@ -96,6 +96,18 @@ fn hill_on_mathieu_matches_the_monodromy_matrix() {
             assert!((mult - rho).abs() <= 1e-9 * rho, "{case}: {mult} vs {rho}");
             let exponent = pt.leading_exponent.unwrap();
             assert!((exponent * period - rho.ln()).abs() < 1e-9, "{case}");
+            // The kind of multiplier: real and negative in the tongue (W = 2, 2.02: the
+            // exponent on |Im s| = W/2, what a period doubling crosses with), a complex pair
+            // outside it (W = 2.3: strictly inside (0, W/2)).
+            let im = pt.leading_exponent_imag.unwrap();
+            if w < 2.1 {
+                assert!((im - w / 2.0).abs() <= 1e-6 * w, "{case}: |Im s| {im}");
+            } else {
+                assert!(
+                    im > 1e-3 * w && im < (0.5 - 1e-3) * w,
+                    "{case}: |Im s| {im}"
+                );
+            }
             // Both multipliers kept: the exponents' real parts sum to -c.
             let mut sys = HbSystem::new(Basis::new(h, s.samples), Box::new(o.clone()), w);
             let st = stability::hill(&mut sys, &pt.coefficients, 1e-7).unwrap();

@@ -8,7 +8,10 @@
 //! sqrt(x^2 + y^2)` in closed form, divided by the excitation's amplitude X0. The sweep replaces
 //! the excitation's own frequency (`frequency_ratio`, `frequency_hz`, ...) by each swept one.
 //!
-//! Outputs: `<name>.csv` with `speed_rpm, frequency_hz, amax_disk, amax_<bearing>...`;
+//! Outputs: `<name>.csv` with `speed_rpm, frequency_hz` and per point the ratio named by the
+//! input and its unit: `amax_over_x0_<point>` (base translation, dimensionless),
+//! `amax_over_theta0_<point>_m_per_rad` (base rotation), `amax_over_f0_<point>_m_per_N`
+//! (force);
 //! `<name>.svg`/`.png`, one panel per point, one curve per speed, log y axis; the peaks in
 //! `summary.json` and the report: each strict local maximum of a grid curve refined by
 //! golden-section search on the exact response between its grid neighbours
@@ -19,7 +22,7 @@
 use super::campbell::{instability_warning, unstable_json};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
-use crate::plot::{self, Figure, Legend, Panel, Series};
+use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use crate::progress::Progress;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -30,7 +33,9 @@ use whirl_core::{units, Error, Model, Result, Values};
 /// A_max / X0 of every output point (the rigid rotor's disk and bearings) versus the frequency of
 /// one harmonic excitation, base motion or force (X0 its amplitude: m/N for a force), at several
 /// rotor speeds (nonzero ones for a rotor model; paper Figs. 7-9, 11-12). Writes <name>.csv
-/// (speed_rpm, frequency_hz, amax_<point>...), the response plot and the peaks.
+/// (speed_rpm, frequency_hz, amax_over_x0_<point>..., or amax_over_theta0_<point>_m_per_rad
+/// for a base rotation, amax_over_f0_<point>_m_per_N for a force), the response plot (peaks
+/// annotated) and the peaks.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FrequencyResponse {
@@ -104,6 +109,63 @@ impl FrequencyResponse {
     }
 }
 
+/// What the response is divided by: the excitation's input and the ratio's name and unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Input {
+    /// `X0` (base translation, m), `theta0` (base rotation, rad) or `F0` (force, N).
+    pub symbol: &'static str,
+    /// The ratio's unit: `-`, `m/rad`, `m/N`.
+    pub unit: &'static str,
+    /// One line: the excitation and its amplitude (`base rotation_y, theta0 = 0.001 rad`).
+    pub description: String,
+}
+
+impl Input {
+    /// The input of `exc` at spin speed `speed`.
+    pub fn of(exc: &dyn whirl_core::Excitation, speed: f64) -> Input {
+        let force = exc
+            .force()
+            .and_then(|f| f.harmonic(speed).map(|h| (f.target(), h.amplitude)));
+        match (force, exc.harmonic(speed)) {
+            (Some((target, a)), _) => Input {
+                symbol: "F0",
+                unit: "m/N",
+                description: format!("force on {target}, F0 = {} N", num(a)),
+            },
+            (None, Some(h)) if h.dof.index() >= 3 => Input {
+                symbol: "theta0",
+                unit: "m/rad",
+                description: format!("base {}, theta0 = {} rad", h.dof.name(), num(h.amplitude)),
+            },
+            (None, Some(h)) => Input {
+                symbol: "X0",
+                unit: "-",
+                description: format!("base {}, X0 = {} m", h.dof.name(), num(h.amplitude)),
+            },
+            (None, None) => Input {
+                symbol: "X0",
+                unit: "-",
+                description: exc.describe(),
+            },
+        }
+    }
+
+    /// The CSV column of point `p`: `amax_over_x0_<p>` (dimensionless),
+    /// `amax_over_theta0_<p>_m_per_rad`, `amax_over_f0_<p>_m_per_N`.
+    pub fn column(&self, p: &str) -> String {
+        match self.symbol {
+            "F0" => format!("amax_over_f0_{p}_m_per_N"),
+            "theta0" => format!("amax_over_theta0_{p}_m_per_rad"),
+            _ => format!("amax_over_x0_{p}"),
+        }
+    }
+
+    /// The plot's y label: `A_max / X0 (-)`, `A_max / theta0 (m/rad)`, `A_max / F0 (m/N)`.
+    pub fn label(&self) -> String {
+        format!("A_max / {} ({})", self.symbol, self.unit)
+    }
+}
+
 whirl_core::register_plugin!(Analysis, "frequency_response", FrequencyResponse);
 
 #[typetag::serde(name = "frequency_response")]
@@ -174,13 +236,14 @@ impl super::Analysis for FrequencyResponse {
         }
         bar.finish();
         let exc = &model.excitations()[self.excitation];
+        let input = Input::of(exc.as_ref(), model.speed());
 
         let mut out = AnalysisOutput {
             notes,
             ..Default::default()
         };
         let mut header = vec!["speed_rpm".to_string(), "frequency_hz".to_string()];
-        header.extend(points.iter().map(|p| format!("amax_{p}")));
+        header.extend(points.iter().map(|p| input.column(p)));
         let mut csv = Csv::new(&header);
         let mut row = Vec::with_capacity(header.len());
         for (s, rpm) in speeds_rpm.iter().enumerate() {
@@ -205,6 +268,7 @@ impl super::Analysis for FrequencyResponse {
                         json!({
                             "frequency_hz": units::rad_s_to_hz(k.frequency),
                             "amax": k.amplitude,
+                            "amax_m": k.amplitude * x0,
                             "grid_frequency_hz": units::rad_s_to_hz(k.grid_frequency),
                             "grid_amax": k.grid_amplitude,
                         })
@@ -226,6 +290,18 @@ impl super::Analysis for FrequencyResponse {
         out.summary
             .insert("excitation_description".into(), json!(exc.describe()));
         out.summary.insert("amplitude".into(), json!(x0));
+        out.summary.insert(
+            "amplitude_unit".into(),
+            json!(match input.symbol {
+                "F0" => "N",
+                "theta0" => "rad",
+                _ => "m",
+            }),
+        );
+        out.summary.insert(
+            "ratio".into(),
+            json!({ "name": format!("A_max / {}", input.symbol), "unit": input.unit }),
+        );
         out.summary.insert("points".into(), json!(points));
         out.summary.insert("speeds_rpm".into(), json!(speeds_rpm));
         out.summary.insert(
@@ -261,7 +337,7 @@ impl super::Analysis for FrequencyResponse {
                 out.report.push(format!(
                     "{} rpm: {disk} peaks (refined; A_max / {}) at {}",
                     num(*rpm),
-                    if exc.force().is_some() { "F0" } else { "X0" },
+                    input.symbol,
                     if pk.is_empty() {
                         "(none)".to_string()
                     } else {
@@ -271,29 +347,14 @@ impl super::Analysis for FrequencyResponse {
             }
         }
         if ctx.plots {
-            let force = exc
-                .force()
-                .and_then(|f| f.harmonic(model.speed()).map(|h| (f.target(), h.amplitude)));
-            let (unit, what) = match (force, exc.harmonic(model.speed())) {
-                (Some((target, a)), _) => ("m/N", format!("force on {target}, F0 = {} N", num(a))),
-                (None, Some(h)) if h.dof.index() >= 3 => (
-                    "m/rad",
-                    format!("base {}, th0 = {} rad", h.dof.name(), num(h.amplitude)),
-                ),
-                (None, Some(h)) => (
-                    "-",
-                    format!("base {}, X0 = {} m", h.dof.name(), num(h.amplitude)),
-                ),
-                (None, None) => ("-", exc.describe()),
-            };
             let fig = figure(
                 &self.name,
-                &what,
-                unit,
+                &input,
                 &freqs_hz,
                 &speeds_rpm,
                 &points,
                 &amax,
+                &refined,
             );
             out.plot(&self.name, &fig)?;
         }
@@ -301,48 +362,87 @@ impl super::Analysis for FrequencyResponse {
     }
 }
 
-/// One panel per point (disk, then bearings), one curve per speed, log y axis.
+/// One panel per point (disk, then bearings), one curve per speed (a colour and a marker
+/// each, so a curve under another still shows), log y axis, each refined peak marked and
+/// annotated with its frequency.
 pub fn figure(
     name: &str,
-    excitation: &str,
-    unit: &str,
+    input: &Input,
     freqs_hz: &[f64],
     speeds_rpm: &[f64],
     points: &[String],
     amax: &[Vec<Vec<f64>>],
+    peaks: &[Vec<Vec<Peak>>],
 ) -> Figure {
     let panels = points
         .iter()
         .enumerate()
         .map(|(p, point)| {
             let title = format!("point \"{point}\"");
-            let mut panel = Panel::new(
-                title,
-                "excitation frequency (Hz)",
-                // A force's amplitude is F0 (compliance, m/N); base motion's X0 or th0.
-                format!(
-                    "A_max / {} ({unit})",
-                    if unit == "m/N" { "F0" } else { "X0" }
-                ),
-            );
+            let mut panel = Panel::new(title, "excitation frequency (Hz)", input.label());
             panel.log_y = true;
             panel.legend = Legend::Outside;
-            panel.x_range = Some((freqs_hz[0], *freqs_hz.last().unwrap_or(&freqs_hz[0])));
+            let span = (freqs_hz[0], *freqs_hz.last().unwrap_or(&freqs_hz[0]));
+            panel.x_range = Some(span);
+            let mut labels: Vec<(f64, f64, usize)> = Vec::new();
             for (s, rpm) in speeds_rpm.iter().enumerate() {
-                let pts = freqs_hz
+                let pts: Vec<(f64, f64)> = freqs_hz
                     .iter()
                     .zip(&amax[s][p])
                     .map(|(f, a)| (*f, *a))
                     .collect();
                 panel.series.push(
-                    Series::line(Some(format!("{} rpm", num(*rpm))), pts, plot::color(s)).width(2),
+                    Series::line(Some(format!("{} rpm", num(*rpm))), pts, plot::color(s))
+                        .width(2)
+                        .dash_index(s),
                 );
+                let pk: Vec<(f64, f64)> = peaks
+                    .get(s)
+                    .and_then(|v| v.get(p))
+                    .map(|v| {
+                        v.iter()
+                            .map(|k| (units::rad_s_to_hz(k.frequency), k.amplitude))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                labels.extend(pk.iter().map(|&(f, a)| (f, a, s)));
+                if !pk.is_empty() {
+                    panel.series.push(Series::scatter(
+                        (s == 0).then(|| "peak".to_string()),
+                        pk,
+                        plot::color(s),
+                        Marker::Triangle,
+                    ));
+                }
+            }
+            // Every peak is marked; the frequency is written next to the larger ones first,
+            // leaving out a label that would sit on one already written (within 2.5% of the
+            // span in frequency and a factor 4 in amplitude).
+            labels.sort_by(|a, b| b.1.total_cmp(&a.1));
+            let near = 0.025 * (span.1 - span.0).abs();
+            let mut written: Vec<(f64, f64)> = Vec::new();
+            for (f, a, s) in labels {
+                if written
+                    .iter()
+                    .any(|w| (w.0 - f).abs() < near && (w.1 / a).max(a / w.1) < 4.0)
+                {
+                    continue;
+                }
+                written.push((f, a));
+                panel.annotations.push(plot::Annotation::new(
+                    (f, a),
+                    format!("{f:.2} Hz"),
+                    plot::color(s),
+                ));
             }
             panel
         })
         .collect();
     Figure::column(
-        Some(format!("Frequency response \"{name}\" ({excitation})")),
+        Some(format!(
+            "Frequency response \"{name}\" ({})",
+            input.description
+        )),
         panels,
         (1200, 420),
     )

@@ -8,12 +8,19 @@
 //! [`HarmonicBalanceParams`] plus `name`.
 //!
 //! Outputs: `<name>.csv` (one row per point: the parameter (`speed_rpm`, `frequency_hz`, or
-//! the named parameter with its unit, `excitations_0_amplitude_N`), `amp_<dof>`,
-//! `amax_<point>`, the harmonic amplitudes `<dof>_h<k>` of every DOF, `stable`,
-//! `leading_multiplier`, `leading_exponent_1_s`),
-//! `<name>_harmonics.csv` (the raw Fourier coefficients), and the plot `<name>`: for a
-//! continuation the response curve (A_max of the disk and each bearing against the parameter,
-//! unstable parts dashed, turning points marked), for a single point the orbits over one period.
+//! the named parameter with its unit, `excitations_0_amplitude_N`), `max_abs_<dof>_<unit>`
+//! (max over the period of |q|: `max_abs_x_m`, `max_abs_theta_x_rad`), `amax_<point>_m`, the
+//! harmonic amplitudes `amp_<dof>_h<k>_<unit>` of every DOF (k = 0 is the static part, a
+//! gravity sag), `stable`, `leading_multiplier`, `leading_exponent_1_s`,
+//! `leading_exponent_imag_rad_per_s` (|Im s| of the leading Floquet exponent)),
+//! `<name>_harmonics.csv` (the raw Fourier coefficients `<dof>_c0_<unit>`, `<dof>_a<k>_<unit>`,
+//! `<dof>_b<k>_<unit>`), and the plot `<name>`: for a continuation the response curve (A_max
+//! of the disk and each bearing against the parameter, unstable parts dashed and their ranges
+//! shaded, each bifurcation marked and labelled by kind ([`bifurcations`]): `fold` at a turning
+//! point, `branch point` (a real multiplier through +1 elsewhere), `period doubling` (through
+//! -1), `Neimark-Sacker` (a complex pair)), for a single point the orbits over one period
+//! (keyphasor dots, whirl arrow). `summary.json` lists the `bifurcations` (index, kind,
+//! parameter).
 //!
 //! With `speeds_rpm`, [`whirl_solvers::harmonic_balance::run_speeds`] repeats the analysis at
 //! each speed in parallel (a progress bar counts the speeds): points become one curve over the
@@ -35,10 +42,13 @@ use whirl_solvers::harmonic_balance::{
 
 /// Periodic steady state by harmonic balance (AFT, Newton with exact Jacobians), at the model's own
 /// parameters or continued (pseudo-arc-length) in the rotor speed, an excitation frequency or any
-/// named parameter of the model, with Hill stability. Writes <name>.csv (parameter, amp_<dof>,
-/// amax_<point>, harmonic amplitudes <dof>_h<k> of every DOF, stable, leading_multiplier,
-/// leading_exponent_1_s), <name>_harmonics.csv (raw coefficients) and the response curve (unstable parts dashed, turning points marked) or, for a
-/// single point, the orbits.
+/// named parameter of the model, with Hill stability. Writes <name>.csv (parameter,
+/// max_abs_<dof>_<unit> (max over the period of |q|), amax_<point>_m, harmonic amplitudes
+/// amp_<dof>_h<k>_<unit> of every DOF, stable, leading_multiplier, leading_exponent_1_s,
+/// leading_exponent_imag_rad_per_s), <name>_harmonics.csv (raw coefficients <dof>_a<k>_<unit>
+/// ...) and the response curve (unstable parts dashed and shaded, bifurcations labelled by
+/// kind: fold, branch point, period doubling, Neimark-Sacker) or, for a single point, the
+/// orbits.
 #[derive(Clone, Debug, schemars::JsonSchema)]
 #[schemars(deny_unknown_fields, transform = super::named_order::<HarmonicBalanceParams>)]
 pub struct HarmonicBalance {
@@ -49,6 +59,49 @@ pub struct HarmonicBalance {
 }
 
 named_params_serde!(HarmonicBalance, HarmonicBalanceParams);
+
+/// The file's column names of the library's tables (`HbSolution::csv`, `harmonics_csv`):
+/// `amp_<dof>` (max over the period of |q|) becomes `max_abs_<dof>_<unit>`, `amax_<point>`
+/// `amax_<point>_m`, `<dof>_h<k>` (the amplitude of harmonic k) `amp_<dof>_h<k>_<unit>`, the
+/// raw coefficients `<dof>_c0`, `<dof>_a<k>`, `<dof>_b<k>` get their unit suffix, and the
+/// leading exponent's imaginary part is appended (`leading_exponent_imag_rad_per_s`, empty when
+/// stability was not computed).
+fn file_csv(
+    sol: &HbSolution,
+    mut t: whirl_solvers::harmonic_balance::Csv,
+) -> whirl_solvers::harmonic_balance::Csv {
+    use crate::columns::dof_unit;
+    let mut map = std::collections::HashMap::new();
+    for d in &sol.dof_names {
+        let u = dof_unit(d);
+        map.insert(format!("amp_{d}"), format!("max_abs_{d}_{u}"));
+        map.insert(format!("{d}_c0"), format!("{d}_c0_{u}"));
+        for k in 0..=sol.harmonics {
+            map.insert(format!("{d}_h{k}"), format!("amp_{d}_h{k}_{u}"));
+            map.insert(format!("{d}_a{k}"), format!("{d}_a{k}_{u}"));
+            map.insert(format!("{d}_b{k}"), format!("{d}_b{k}_{u}"));
+        }
+    }
+    for p in &sol.orbit_points {
+        map.insert(format!("amax_{p}"), format!("amax_{p}_m"));
+    }
+    let main = t.header.iter().any(|h| h == "leading_exponent_1_s");
+    for h in t.header.iter_mut().skip(1) {
+        if let Some(n) = map.get(h.as_str()) {
+            *h = n.clone();
+        }
+    }
+    if main {
+        t.header.push("leading_exponent_imag_rad_per_s".into());
+        for (r, pt) in t.rows.iter_mut().zip(&sol.points) {
+            r.push(
+                pt.leading_exponent_imag
+                    .map_or(String::new(), |v| format!("{v:.12e}")),
+            );
+        }
+    }
+    t
+}
 
 /// The library's field errors (`harmonics: ...`) as config paths (`analyses[0].harmonics`).
 fn in_table(field: &str, e: Error) -> Error {
@@ -183,7 +236,7 @@ impl HarmonicBalance {
         ] {
             let mut text = String::new();
             for (k, (sol, rpm)) in sols.iter().zip(speeds).enumerate() {
-                let t = table(sol);
+                let t = file_csv(sol, table(sol));
                 if k == 0 {
                     text.push_str(&format!("speed_rpm,{}\n", t.header.join(",")));
                 }
@@ -208,6 +261,7 @@ impl HarmonicBalance {
                 "points": sol.points.len(),
                 "unstable_points": unstable,
                 "turning_points": turning_entries,
+                "bifurcations": bifurcation_summary(sol),
                 "complete": sol.complete,
             }));
             out.report.push(format!(
@@ -262,11 +316,11 @@ impl HarmonicBalance {
         };
         out.file(
             format!("{}.csv", self.name),
-            sol.csv().to_string().into_bytes(),
+            file_csv(sol, sol.csv()).to_string().into_bytes(),
         );
         out.file(
             format!("{}_harmonics.csv", self.name),
-            sol.harmonics_csv().to_string().into_bytes(),
+            file_csv(sol, sol.harmonics_csv()).to_string().into_bytes(),
         );
         out.incomplete = incomplete_reason(sol);
         let param = sol.parameter.clone();
@@ -302,6 +356,7 @@ impl HarmonicBalance {
         s.insert("stable_points".into(), json!(stable));
         s.insert("unstable_points".into(), json!(unstable));
         s.insert("turning_points".into(), json!(turning_summary(sol)));
+        s.insert("bifurcations".into(), json!(bifurcation_summary(sol)));
         s.insert("complete".into(), json!(sol.complete));
         if param.is_none() {
             if let Some(p) = sol.points.first() {
@@ -478,7 +533,7 @@ fn curve_panel(
 ) -> Panel {
     let mut panel = Panel::new(title, x_label, y_label);
     panel.legend = Legend::Outside;
-    add_curves(&mut panel, sol, curves, 0, true);
+    add_curves(&mut panel, sol, curves, 0, true, true);
     panel
 }
 
@@ -491,6 +546,7 @@ fn add_curves(
     curves: &[(String, Vec<f64>)],
     first_color: usize,
     legend_styles: bool,
+    shade: bool,
 ) {
     let p = sol
         .parameter
@@ -498,6 +554,14 @@ fn add_curves(
         .unwrap_or(ContinuationParameter::Speed);
     let stable: Vec<Option<bool>> = sol.points.iter().map(|q| q.stable).collect();
     let runs = stability_runs(&stable);
+    let bifs = bifurcations(sol);
+    // The parameter's unit from its axis label (`rotor speed (rpm)`).
+    let unit = sol
+        .parameter_label
+        .rsplit_once('(')
+        .and_then(|(_, u)| u.strip_suffix(')'))
+        .map(|u| format!(" {u}"))
+        .unwrap_or_default();
     for (k, (label, values)) in curves.iter().enumerate() {
         let xy: Vec<(f64, f64)> = sol
             .points
@@ -506,28 +570,114 @@ fn add_curves(
             .map(|(q, v)| (p.to_user(q.parameter), *v))
             .collect();
         for (r, &(a, b, st)) in runs.iter().enumerate() {
+            // Wider first: a curve lying on another (x and y of an isotropic rotor) shows
+            // around it.
             let s = Series::line(
                 (r == 0).then(|| label.clone()),
                 xy[a..=b].to_vec(),
                 plot::color(first_color + k),
-            );
+            )
+            .width(4u32.saturating_sub(k as u32).max(1));
             panel.series.push(if st { s } else { s.dashed() });
         }
-        let folds: Vec<(f64, f64)> = sol
-            .folds
-            .iter()
-            .zip(values.iter().skip(sol.points.len()))
-            .map(|(f, v)| (p.to_user(f.point.parameter), *v))
-            .collect();
-        if !folds.is_empty() {
+        // The bifurcations on this curve: folds at their refined points (the values after
+        // the computed points), stability changes at the unstable side's point.
+        let fold_values = &values[sol.points.len().min(values.len())..];
+        let mut marks: Vec<(f64, f64, &'static str)> = Vec::new();
+        let mut fold_k = 0;
+        for b in &bifs {
+            let v = if b.kind == "fold" {
+                let v = fold_values.get(fold_k).copied();
+                fold_k += 1;
+                v
+            } else {
+                sol.points
+                    .iter()
+                    .position(|q| q == &b.point)
+                    .and_then(|i| values.get(i).copied())
+            };
+            if let Some(v) = v {
+                marks.push((b.parameter, v, b.kind));
+            }
+        }
+        for (kind, marker) in [
+            ("fold", Marker::Triangle),
+            ("branch point", Marker::Square),
+            ("period doubling", Marker::Cross),
+            ("Neimark-Sacker", Marker::Ring),
+        ] {
+            let pts: Vec<(f64, f64)> = marks
+                .iter()
+                .filter(|m| m.2 == kind)
+                .map(|m| (m.0, m.1))
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
             let mut s = Series::scatter(
-                (k == 0 && legend_styles).then(|| "turning point".to_string()),
-                folds,
+                (k == 0 && legend_styles).then(|| kind.to_string()),
+                pts,
                 plotters::style::BLACK,
-                Marker::Triangle,
+                marker,
             );
             s.marker_size = 6;
             panel.series.push(s);
+        }
+        if k == 0 {
+            // The curve's peaks (strict local maxima along the branch, not at its ends, nor at
+            // a fold, whose label says where it is), the three largest, with their parameter.
+            let n = sol.points.len().min(values.len());
+            let mut peaks: Vec<usize> = (1..n.saturating_sub(1))
+                .filter(|&i| values[i] > values[i - 1] && values[i] > values[i + 1])
+                .filter(|&i| !sol.turning_points.iter().any(|&t| t.abs_diff(i) <= 2))
+                .collect();
+            peaks.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
+            for &i in peaks.iter().take(3) {
+                panel.annotations.push(plot::Annotation::new(
+                    xy[i],
+                    format!("peak {}{unit}", significant(xy[i].0)),
+                    plot::color(first_color),
+                ));
+            }
+            // One label per kind and cluster (within 5% of the parameter span), at its first
+            // mark: `branch point 668.5, 681.2 rpm`.
+            let (lo, hi) = xy
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), q| (a.min(q.0), b.max(q.0)));
+            let near = 0.05 * (hi - lo).abs().max(1e-300);
+            let mut done = vec![false; marks.len()];
+            for i in 0..marks.len() {
+                if done[i] {
+                    continue;
+                }
+                let mut values = vec![marks[i].0];
+                for j in i + 1..marks.len() {
+                    if !done[j]
+                        && marks[j].2 == marks[i].2
+                        && (marks[j].0 - marks[i].0).abs() <= near
+                    {
+                        done[j] = true;
+                        if values.iter().all(|v| (v - marks[j].0).abs() > 1e-9 * near) {
+                            values.push(marks[j].0);
+                        }
+                    }
+                }
+                let text: Vec<String> = values.iter().map(|v| significant(*v)).collect();
+                panel.annotations.push(plot::Annotation::new(
+                    (marks[i].0, marks[i].1),
+                    format!("{} {}{unit}", marks[i].2, text.join(", ")),
+                    plotters::style::BLACK,
+                ));
+            }
+        }
+    }
+    if shade {
+        for (i, x) in unstable_ranges(sol).into_iter().enumerate() {
+            panel.spans.push(plot::Span {
+                x,
+                color: plotters::style::RGBColor(214, 39, 40),
+                label: (i == 0 && legend_styles).then(|| "unstable range".to_string()),
+            });
         }
     }
     if legend_styles && stable.contains(&Some(false)) {
@@ -541,6 +691,143 @@ fn add_curves(
             .dashed(),
         );
     }
+}
+
+/// Relative width (of the fundamental w) within which the leading Floquet exponent's
+/// `|Im s|` counts as 0 (a real multiplier above +1) or as `w/2` (below -1). Hill's exponents
+/// of a real multiplier come out on those lines to round-off (~1e-12 w,
+/// [`whirl_solvers::harmonic_balance`]'s stability module); a Neimark-Sacker pair sits well
+/// inside.
+const KIND_TOLERANCE: f64 = 1e-3;
+
+/// A bifurcation along a continuation: between points `index - 1` and `index`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bifurcation {
+    pub index: usize,
+    /// `fold`, `branch point`, `period doubling` or `Neimark-Sacker`.
+    pub kind: &'static str,
+    /// The parameter where it is placed (config units): the refined fold, or the unstable
+    /// side's point of a stability change.
+    pub parameter: f64,
+    /// The point it is drawn at (a fold's refined point, else the unstable side).
+    pub point: whirl_solvers::harmonic_balance::HbPoint,
+}
+
+/// The kind of the loss (or gain) of stability at `unstable`, the point on the unstable side,
+/// from its leading Floquet exponent: a real multiplier through +1 is a fold at a turning
+/// point (`fold`) and a `branch point` elsewhere (pitchfork, transcritical: a branch crosses);
+/// through -1 `period doubling` (`|Im s| = w/2`); a complex pair `Neimark-Sacker`.
+pub fn bifurcation_kind(
+    unstable: &whirl_solvers::harmonic_balance::HbPoint,
+    at_turning_point: bool,
+) -> &'static str {
+    let w = unstable.fundamental.abs();
+    let im = unstable.leading_exponent_imag.unwrap_or(0.0).abs();
+    if im <= KIND_TOLERANCE * w {
+        if at_turning_point {
+            "fold"
+        } else {
+            "branch point"
+        }
+    } else if (im - 0.5 * w).abs() <= KIND_TOLERANCE * w {
+        "period doubling"
+    } else {
+        "Neimark-Sacker"
+    }
+}
+
+/// The bifurcations of `sol`: every refined turning point (`fold`) and every change of
+/// stability between two computed points away from a turning point (its kind from
+/// [`bifurcation_kind`]); by index.
+pub fn bifurcations(sol: &HbSolution) -> Vec<Bifurcation> {
+    let p = sol
+        .parameter
+        .clone()
+        .unwrap_or(ContinuationParameter::Speed);
+    let mut out: Vec<Bifurcation> = sol
+        .folds
+        .iter()
+        .map(|f| Bifurcation {
+            index: f.index,
+            kind: "fold",
+            parameter: p.to_user(f.point.parameter),
+            point: f.point.clone(),
+        })
+        .collect();
+    let near_fold = |i: usize| sol.turning_points.iter().any(|&t| t.abs_diff(i) <= 1);
+    let mut seen: Vec<usize> = Vec::new();
+    for i in 1..sol.points.len() {
+        let (a, b) = (&sol.points[i - 1], &sol.points[i]);
+        let (Some(sa), Some(sb)) = (a.stable, b.stable) else {
+            continue;
+        };
+        if sa == sb {
+            continue;
+        }
+        let (unstable, at) = if sa { (b, i) } else { (a, i - 1) };
+        let kind = bifurcation_kind(unstable, near_fold(i));
+        if kind == "fold" || seen.contains(&at) {
+            // A fold is drawn at its refined turning point; a lone unstable point between two
+            // stable ones is one bifurcation, entered and left.
+            continue;
+        }
+        seen.push(at);
+        out.push(Bifurcation {
+            index: i,
+            kind,
+            parameter: p.to_user(unstable.parameter),
+            point: unstable.clone(),
+        });
+    }
+    out.sort_by_key(|b| b.index);
+    out
+}
+
+/// `v` with four significant digits (`668.5`, `33.20`, `1.235e-3`).
+fn significant(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        format!("{:.*}", (3 - e).max(0) as usize, v)
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The `bifurcations` summary entries: index, kind and the parameter under its CSV column.
+fn bifurcation_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
+    bifurcations(sol)
+        .iter()
+        .map(|b| {
+            let mut e = serde_json::Map::new();
+            e.insert("index".into(), json!(b.index));
+            e.insert("kind".into(), json!(b.kind));
+            e.insert(sol.parameter_column.clone(), json!(b.parameter));
+            serde_json::Value::Object(e)
+        })
+        .collect()
+}
+
+/// The parameter ranges (config units) of the runs of unstable points.
+fn unstable_ranges(sol: &HbSolution) -> Vec<(f64, f64)> {
+    let p = sol
+        .parameter
+        .clone()
+        .unwrap_or(ContinuationParameter::Speed);
+    let stable: Vec<Option<bool>> = sol.points.iter().map(|q| q.stable).collect();
+    stability_runs(&stable)
+        .into_iter()
+        .filter(|r| !r.2)
+        .map(|(a, b, _)| {
+            let (x0, x1) = (
+                p.to_user(sol.points[a].parameter),
+                p.to_user(sol.points[b].parameter),
+            );
+            (x0.min(x1), x0.max(x1))
+        })
+        .collect()
 }
 
 /// One plotted value of a point (µm or µrad).
@@ -603,6 +890,7 @@ fn family_figure(name: &str, sols: &[HbSolution], speeds: &[f64]) -> Figure {
                 &[(format!("{rpm} rpm"), values)],
                 k,
                 k == 0,
+                false,
             );
         }
         panels.push(panel);
@@ -670,13 +958,16 @@ pub fn curve_figure(name: &str, sol: &HbSolution) -> Figure {
 fn orbit_figure(name: &str, model: &dyn Model, sol: &HbSolution) -> Figure {
     let points = whirl_core::reported_points(model);
     let Some(pt) = sol.points.first() else {
-        return super::harmonic_response::figure(name, &points, &[], &[]);
+        return super::harmonic_response::figure(name, &points, &[], &[], None);
     };
     let period = 2.0 * PI / pt.fundamental;
     let mut q = vec![0.0; model.ndof()];
     let mut orbits = vec![Vec::with_capacity(ORBIT_SAMPLES + 1); points.len()];
-    for i in 0..=ORBIT_SAMPLES {
-        pt.response(period * i as f64 / ORBIT_SAMPLES as f64, &mut q);
+    let times: Vec<f64> = (0..=ORBIT_SAMPLES)
+        .map(|i| period * i as f64 / ORBIT_SAMPLES as f64)
+        .collect();
+    for &t in &times {
+        pt.response(t, &mut q);
         for (k, p) in points.iter().enumerate() {
             orbits[k].push((
                 whirl_core::analysis::harmonic::dot(&p.x_row, &q),
@@ -684,7 +975,14 @@ fn orbit_figure(name: &str, model: &dyn Model, sol: &HbSolution) -> Figure {
             ));
         }
     }
-    let mut fig = super::harmonic_response::figure(name, &points, &orbits, &pt.orbit_amplitude);
+    let spin = model.rotor().map(|_| model.speed());
+    let mut fig = super::harmonic_response::figure(
+        name,
+        &points,
+        &orbits,
+        &pt.orbit_amplitude,
+        spin.map(|w| (times.as_slice(), w)),
+    );
     fig.title = Some(format!(
         "Harmonic balance \"{name}\" (H = {}): orbits over one period",
         sol.harmonics
@@ -695,6 +993,86 @@ fn orbit_figure(name: &str, model: &dyn Model, sol: &HbSolution) -> Figure {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn point(parameter: f64, stable: bool, imag: f64) -> whirl_solvers::harmonic_balance::HbPoint {
+        whirl_solvers::harmonic_balance::HbPoint {
+            parameter,
+            fundamental: 100.0,
+            coefficients: vec![0.0],
+            dof_amplitude: vec![0.0],
+            orbit_amplitude: vec![],
+            harmonic_amplitude: vec![vec![0.0]],
+            stable: Some(stable),
+            leading_multiplier: Some(if stable { 0.5 } else { 1.5 }),
+            leading_exponent: Some(if stable { -1.0 } else { 1.0 }),
+            leading_exponent_imag: Some(imag),
+            newton_iterations: 1,
+        }
+    }
+
+    #[test]
+    fn bifurcations_are_named_by_the_leading_multiplier() {
+        // w = 100 rad/s: |Im s| 0 real (+1), 50 real (-1), 20 a complex pair.
+        assert_eq!(bifurcation_kind(&point(0.0, false, 0.0), true), "fold");
+        assert_eq!(
+            bifurcation_kind(&point(0.0, false, 1e-9), false),
+            "branch point"
+        );
+        assert_eq!(
+            bifurcation_kind(&point(0.0, false, 50.0), false),
+            "period doubling"
+        );
+        assert_eq!(
+            bifurcation_kind(&point(0.0, false, 49.99), false),
+            "period doubling"
+        );
+        assert_eq!(
+            bifurcation_kind(&point(0.0, false, 20.0), false),
+            "Neimark-Sacker"
+        );
+        // Along a branch: stable, unstable (period doubling), stable, one unstable point
+        // (a complex pair: entered and left, one bifurcation), stable.
+        let pts = vec![
+            point(1.0, true, 10.0),
+            point(2.0, false, 50.0),
+            point(3.0, false, 50.0),
+            point(4.0, true, 10.0),
+            point(5.0, false, 20.0),
+            point(6.0, true, 10.0),
+        ];
+        let sol = HbSolution {
+            parameter: Some(ContinuationParameter::Speed),
+            parameter_column: "speed_rpm".into(),
+            parameter_label: "rotor speed (rpm)".into(),
+            harmonics: 0,
+            samples: 1,
+            dof_names: vec!["x".into()],
+            orbit_points: vec![],
+            sources: vec![],
+            points: pts,
+            turning_points: vec![],
+            folds: vec![],
+            complete: true,
+            notes: vec![],
+        };
+        let b: Vec<(usize, &str)> = bifurcations(&sol)
+            .iter()
+            .map(|b| (b.index, b.kind))
+            .collect();
+        assert_eq!(
+            b,
+            [
+                (1, "period doubling"),
+                (3, "period doubling"),
+                (4, "Neimark-Sacker")
+            ]
+        );
+        let rpm = |w: f64| ContinuationParameter::Speed.to_user(w);
+        assert_eq!(
+            unstable_ranges(&sol),
+            [(rpm(2.0), rpm(4.0)), (rpm(5.0), rpm(6.0))]
+        );
+    }
 
     #[test]
     fn runs_share_their_ends() {

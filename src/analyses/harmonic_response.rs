@@ -11,9 +11,16 @@
 //! otherwise over a long window (`window_periods` periods of the slowest harmonic), and then
 //! refining the largest sample by golden-section search.
 //!
-//! Outputs: `<name>.csv` (`source, harmonic, frequency_hz, quantity, amplitude, phase_rad`; one
-//! row per harmonic and DOF or orbit coordinate, plus `amax_<point>` rows), `<name>_orbit.csv`
-//! (`t_s, x_<point>, y_<point>...` over the sampled period), `<name>.svg`/`.png` (the orbits).
+//! Outputs: `<name>.csv`, one row per harmonic load: `source, harmonic, frequency_hz`, then
+//! per DOF `amp_<dof>_<unit>, phase_<dof>_rad` (`amp_x_m`, `amp_theta_x_rad`), per output point
+//! `amp_x_<point>_m, phase_x_<point>_rad, amp_y_<point>_m, phase_y_<point>_rad` and
+//! `major_<point>_m` (the semi-major axis of that harmonic's orbit ellipse);
+//! `<name>_amax.csv`, one row per point of the superposed orbit: `point, static_x_m,
+//! static_y_m` (the static offset: the 0-harmonic loads, gravity or a base rotation's
+//! centripetal mean), `amax_m` (A_max of the whole orbit, offset included) and
+//! `amax_vibration_m` (A_max about the static position: the moving harmonics only);
+//! `<name>_orbit.csv` (`t_s, x_<point>_m, y_<point>_m...` over the sampled period),
+//! `<name>.svg`/`.png` (the orbits).
 
 use super::campbell::{instability_warning, unstable_json};
 use super::{AnalysisOutput, Context};
@@ -26,8 +33,10 @@ use whirl_core::analysis::harmonic::{dot, ellipse_max_radius, steady_state, Stea
 use whirl_core::{units, Error, Model, OutputPoint, Result};
 
 /// Linear steady state at the model's speed under unbalance and every excitation: amplitude and
-/// phase of each harmonic, and A_max of the superposed orbit per point. Writes <name>.csv,
-/// <name>_orbit.csv and the orbit plot.
+/// phase of each harmonic, and A_max of the superposed orbit per point (the static offset of
+/// 0-harmonic loads such as gravity apart). Writes <name>.csv (a row per harmonic load),
+/// <name>_amax.csv (per point: static offset, A_max, vibration A_max), <name>_orbit.csv and the
+/// orbit plot.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicResponse {
@@ -195,7 +204,7 @@ impl super::Analysis for HarmonicResponse {
     }
 
     fn output_files(&self, ctx: &Context) -> Vec<String> {
-        super::files_of(&self.name, &["", "_orbit"], &[""], ctx)
+        super::files_of(&self.name, &["", "_amax", "_orbit"], &[""], ctx)
     }
 
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
@@ -286,12 +295,53 @@ impl super::Analysis for HarmonicResponse {
             })
             .collect();
 
-        if let Some(p) = amax_pts.iter().position(|a| !a.is_finite()) {
+        // The static offset (the 0-harmonic loads: gravity, a base rotation's centripetal
+        // mean) and the vibration about it: the same search on the moving harmonics only.
+        let vibration = SteadyState {
+            solutions: ss
+                .solutions
+                .iter()
+                .filter(|s| s.omega > 0.0)
+                .cloned()
+                .collect(),
+            unstable: Vec::new(),
+            notes: Vec::new(),
+        };
+        let offsets: Vec<(f64, f64)> = {
+            let mut q = vec![0.0; ndof];
+            for s in ss.solutions.iter().filter(|s| s.omega == 0.0) {
+                for (a, b) in q.iter_mut().zip(&s.qc) {
+                    *a += b;
+                }
+            }
+            points
+                .iter()
+                .map(|p| (dot(&p.x_row, &q), dot(&p.y_row, &q)))
+                .collect()
+        };
+        let amax_vib: Vec<f64> = points
+            .iter()
+            .map(|p| match win {
+                Window::Static => 0.0,
+                _ => amax(&vibration, p, ndof, length, n),
+            })
+            .collect();
+        if let Some(p) = amax_pts
+            .iter()
+            .chain(&amax_vib)
+            .position(|a| !a.is_finite())
+        {
+            let p = p % points.len();
+            let a = if amax_pts[p].is_finite() {
+                amax_vib[p]
+            } else {
+                amax_pts[p]
+            };
             return Err(Error::numerical(
                 "harmonic_response",
                 format!(
-                    "A_max of {} is {}: the steady state overflows",
-                    points[p].name, amax_pts[p]
+                    "A_max of {} is {a}: the steady state overflows",
+                    points[p].name
                 ),
             ));
         }
@@ -312,24 +362,39 @@ impl super::Analysis for HarmonicResponse {
             out.notes
                 .push("no harmonic loads: no unbalance at this speed and no excitations".into());
         }
-        // Per-harmonic table.
-        let mut csv = Csv::new(&[
-            "source",
-            "harmonic",
-            "frequency_hz",
-            "quantity",
-            "amplitude",
-            "phase_rad",
-        ]);
+        // Per-harmonic table: a row per harmonic load, DOF-named columns with their units.
+        let mut header = vec![
+            "source".to_string(),
+            "harmonic".to_string(),
+            "frequency_hz".to_string(),
+        ];
+        for d in &dofs {
+            let u = crate::columns::dof_unit(d);
+            header.push(format!("amp_{d}_{u}"));
+            header.push(format!("phase_{d}_rad"));
+        }
+        for p in &points {
+            for c in ["x", "y"] {
+                header.push(format!("amp_{c}_{}_m", p.name));
+                header.push(format!("phase_{c}_{}_rad", p.name));
+            }
+            header.push(format!("major_{}_m", p.name));
+        }
+        let mut csv = Csv::new(&header);
         let mut harmonics = Vec::new();
         for s in &ss.solutions {
             let f = units::rad_s_to_hz(s.omega);
-            let head = [s.source.clone(), s.harmonic.to_string(), num(f)];
+            let mut row = vec![s.source.clone(), s.harmonic.to_string(), num(f)];
             let mut dof_json = serde_json::Map::new();
             for (i, d) in dofs.iter().enumerate() {
                 let (a, ph) = amp_phase(s.qc[i], s.qs[i]);
-                csv.row(head.iter().cloned().chain([d.clone(), num(a), num(ph)]));
-                dof_json.insert(d.clone(), json!({ "amplitude": a, "phase_rad": ph }));
+                row.push(num(a));
+                row.push(num(ph));
+                let u = crate::columns::dof_unit(d);
+                dof_json.insert(
+                    d.clone(),
+                    json!({ format!("amplitude_{u}"): a, "phase_rad": ph }),
+                );
             }
             let mut pt_json = serde_json::Map::new();
             for p in &points {
@@ -338,30 +403,17 @@ impl super::Analysis for HarmonicResponse {
                 let (xa, xp) = amp_phase(xc, xs);
                 let (ya, yp) = amp_phase(yc, ys);
                 let r = ellipse_max_radius(xc, xs, yc, ys);
-                csv.row(
-                    head.iter()
-                        .cloned()
-                        .chain([format!("x_{}", p.name), num(xa), num(xp)]),
-                );
-                csv.row(
-                    head.iter()
-                        .cloned()
-                        .chain([format!("y_{}", p.name), num(ya), num(yp)]),
-                );
-                csv.row(head.iter().cloned().chain([
-                    format!("amax_{}", p.name),
-                    num(r),
-                    String::new(),
-                ]));
+                row.extend([num(xa), num(xp), num(ya), num(yp), num(r)]);
                 pt_json.insert(
                     p.name.clone(),
                     json!({
-                        "x_amplitude": xa, "x_phase_rad": xp,
-                        "y_amplitude": ya, "y_phase_rad": yp,
-                        "amax": r
+                        "x_amplitude_m": xa, "x_phase_rad": xp,
+                        "y_amplitude_m": ya, "y_phase_rad": yp,
+                        "major_m": r
                     }),
                 );
             }
+            csv.row(row);
             harmonics.push(json!({
                 "source": s.source,
                 "harmonic": s.harmonic,
@@ -370,36 +422,45 @@ impl super::Analysis for HarmonicResponse {
                 "points": pt_json,
             }));
         }
-        // The superposed A_max rows.
-        for (p, a) in points.iter().zip(&amax_pts) {
-            csv.row([
-                "total".to_string(),
-                String::new(),
-                String::new(),
-                format!("amax_{}", p.name),
-                num(*a),
-                String::new(),
+        out.file(format!("{}.csv", self.name), csv.into_bytes());
+        // The superposed orbit per point: its static offset apart from the vibration.
+        let mut totals = Csv::new(&[
+            "point",
+            "static_x_m",
+            "static_y_m",
+            "amax_m",
+            "amax_vibration_m",
+        ]);
+        for (k, p) in points.iter().enumerate() {
+            totals.row([
+                p.name.clone(),
+                num(offsets[k].0),
+                num(offsets[k].1),
+                num(amax_pts[k]),
+                num(amax_vib[k]),
             ]);
         }
-        out.file(format!("{}.csv", self.name), csv.into_bytes());
+        out.file(format!("{}_amax.csv", self.name), totals.into_bytes());
 
         // Orbit samples.
         let rows = n.min(MAX_ORBIT_ROWS);
         let mut header = vec!["t_s".to_string()];
         for p in &points {
-            header.push(format!("x_{}", p.name));
-            header.push(format!("y_{}", p.name));
+            header.push(format!("x_{}_m", p.name));
+            header.push(format!("y_{}_m", p.name));
         }
         let mut orbit_csv = Csv::new(&header);
         let mut orbits: Vec<Vec<(f64, f64)>> = vec![Vec::with_capacity(rows + 1); points.len()];
         let mut q = vec![0.0; ndof];
         let mut line = Vec::with_capacity(header.len());
+        let mut times = Vec::with_capacity(rows + 1);
         for i in 0..=rows {
             let t = if rows == 0 {
                 0.0
             } else {
                 length * i as f64 / rows as f64
             };
+            times.push(t);
             ss.response(t, &mut q);
             line.clear();
             line.push(t);
@@ -427,6 +488,19 @@ impl super::Analysis for HarmonicResponse {
         out.summary.insert("period_s".into(), period);
         out.summary.insert("window_s".into(), window_s);
         out.summary.insert("amax".into(), Value::Object(amax_json));
+        let mut vib_json = serde_json::Map::new();
+        let mut static_json = serde_json::Map::new();
+        for (k, p) in points.iter().enumerate() {
+            vib_json.insert(p.name.clone(), json!(amax_vib[k]));
+            static_json.insert(
+                p.name.clone(),
+                json!({ "x_m": offsets[k].0, "y_m": offsets[k].1 }),
+            );
+        }
+        out.summary
+            .insert("amax_vibration".into(), Value::Object(vib_json));
+        out.summary
+            .insert("static_offset".into(), Value::Object(static_json));
         out.summary
             .insert("harmonics".into(), Value::Array(harmonics));
         if let Window::Long(_) = win {
@@ -447,19 +521,44 @@ impl super::Analysis for HarmonicResponse {
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
+        if offsets.iter().any(|o| o.0 != 0.0 || o.1 != 0.0) {
+            out.report.push(format!(
+                "static offset (0-harmonic loads) apart: vibration A_max {}",
+                points
+                    .iter()
+                    .zip(&amax_vib)
+                    .map(|(p, a)| format!("{} {:.4e} m", p.name, a))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
         if ctx.plots {
-            out.plot(&self.name, &figure(&self.name, &points, &orbits, &amax_pts))?;
+            let spin = model.rotor().map(|_| model.speed());
+            out.plot(
+                &self.name,
+                &figure(
+                    &self.name,
+                    &points,
+                    &orbits,
+                    &amax_pts,
+                    spin.map(|w| (times.as_slice(), w)),
+                ),
+            )?;
         }
         Ok(out)
     }
 }
 
-/// The orbits (µm), one panel per point side by side, equal axes, with the A_max circle.
+/// The orbits (µm), one panel per point side by side, equal axes, with the A_max circle, the
+/// keyphasor dots (`keyphasor`: the orbit's sample times and the spin speed, rad/s; the
+/// position at spin angle 0 mod 2 pi) and the whirl arrow
+/// ([`super::time_response::mark_orbit`]); without a spin the t = 0 point.
 pub fn figure(
     name: &str,
     points: &[OutputPoint],
     orbits: &[Vec<(f64, f64)>],
     amax: &[f64],
+    keyphasor: Option<(&[f64], f64)>,
 ) -> Figure {
     let um = 1e6;
     let panels: Vec<Panel> = points
@@ -491,18 +590,40 @@ pub fn figure(
                 .dashed()
                 .width(1),
             );
-            panel.series.push(Series::line(
-                None,
-                o.iter().map(|(x, y)| (x * um, y * um)).collect(),
-                plot::color(k),
-            ));
-            if let Some(first) = o.first() {
-                panel.series.push(Series::scatter(
-                    Some("t = 0".to_string()),
-                    vec![(first.0 * um, first.1 * um)],
-                    plotters::style::BLACK,
-                    Marker::Circle,
-                ));
+            let pts: Vec<(f64, f64)> = o.iter().map(|(x, y)| (x * um, y * um)).collect();
+            panel
+                .series
+                .push(Series::line(None, pts.clone(), plot::color(k)));
+            match keyphasor.filter(|(_, w)| *w != 0.0) {
+                Some((times, w)) => {
+                    let keys = super::time_response::keyphasor_points(times, &pts, w, 60);
+                    super::time_response::mark_orbit(
+                        &mut panel,
+                        &pts,
+                        keys,
+                        Some(w),
+                        plot::color(k),
+                        true,
+                    );
+                }
+                None => {
+                    if let Some(first) = pts.first() {
+                        panel.series.push(Series::scatter(
+                            Some("t = 0".to_string()),
+                            vec![*first],
+                            plotters::style::BLACK,
+                            Marker::Circle,
+                        ));
+                    }
+                    super::time_response::mark_orbit(
+                        &mut panel,
+                        &pts,
+                        Vec::new(),
+                        None,
+                        plot::color(k),
+                        false,
+                    );
+                }
             }
             panel
         })

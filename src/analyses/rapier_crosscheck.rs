@@ -12,14 +12,15 @@
 //! (default 8 revolutions from t = 0).
 //!
 //! The table's fields are those of [`CrosscheckParams`] plus `name`. Outputs: `<name>.csv`
-//! (`dt,quantity,kind,ode,rapier,relative_difference`, one row per dt and quantity; dt = 0 is
-//! rapier extrapolated to dt -> 0), `summary.json` with the extrapolated `max_relative_error`
-//! and the observed convergence order, and the plot `<name>` (ODE and rapier orbits overlaid,
-//! at the finest dt).
+//! (`dt_s,quantity,kind,ode_m,rapier_m,ode_hz,rapier_hz,relative_difference`, one row per dt
+//! and quantity: amplitudes and RMS values in m, tone frequencies in Hz; dt = 0 is rapier
+//! extrapolated to dt -> 0), `summary.json` with the extrapolated `max_relative_error`
+//! and the observed convergence order, and the plot `<name>` (the relative difference against
+//! dt, log-log, with the extrapolated error and the observed order).
 
 use super::{named_params_serde, AnalysisOutput, Context};
 use crate::config::Config;
-use crate::plot::{self, Figure, Legend, Panel, Series};
+use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde_json::Value;
 use whirl_core::solver::time_response::linear_steady_state;
 use whirl_core::solver::{integrate, Sampler};
@@ -34,9 +35,9 @@ use whirl_validation::rapier::{
 /// The rigid rotor rebuilt as a rapier3d-f64 rigid-body simulation (springs as the bearing laws,
 /// kinematic base) and compared with the ODE model (dopri5, rtol 1e-10) from the same initial state
 /// (the steady state of the linear time-invariant part) at a series of time steps; rapier
-/// extrapolated to dt -> 0. Writes <name>.csv (dt, quantity, kind, ode, rapier,
-/// relative_difference), max_relative_error and observed_order in summary.json, and the overlaid
-/// orbits. All fields optional. `whirl crosscheck CONFIG` runs only this.
+/// extrapolated to dt -> 0. Writes <name>.csv (dt_s, quantity, kind, ode_m, rapier_m, ode_hz,
+/// rapier_hz, relative_difference), max_relative_error and observed_order in summary.json, and
+/// the error against dt with the extrapolation. All fields optional. `whirl crosscheck CONFIG` runs only this.
 #[derive(Clone, Debug, schemars::JsonSchema)]
 #[schemars(deny_unknown_fields, transform = super::named_order::<CrosscheckParams>)]
 pub struct RapierCrosscheck {
@@ -50,8 +51,6 @@ named_params_serde!(RapierCrosscheck, CrosscheckParams);
 
 /// Relative tolerance of the DOPRI5 reference.
 pub const REFERENCE_RTOL: f64 = 1e-10;
-/// At most this many points per plotted orbit.
-const MAX_PLOT_POINTS: usize = 8000;
 
 impl RapierCrosscheck {
     /// The defaults, named `name`.
@@ -232,82 +231,100 @@ impl super::Analysis for RapierCrosscheck {
     }
 }
 
-/// ODE and rapier orbits (µm) overlaid, disk and each bearing, at the finest dt.
+/// The convergence of the cross-check: against dt (log-log), the largest relative error of
+/// the amplitudes and the largest relative RMS difference of the histories at each dt, the
+/// amplitude error of rapier extrapolated to dt -> 0 (Richardson, from the two finest dts:
+/// what is left is the difference of the models, not of the step) as a horizontal line, and
+/// a guide of the observed order through the finest point.
 pub fn figure(name: &str, report: &CrosscheckReport) -> Figure {
-    let s = &report.signals;
-    let dt = report.summary.dts.last().copied().unwrap_or(0.0);
-    let mut panels = Vec::new();
-    for k in 0..s.names.len() / 2 {
-        let (ix, iy) = (2 * k, 2 * k + 1);
-        let label = s.names[ix].trim_end_matches(".x").to_string();
-        let xy = |a: &[f64], b: &[f64]| -> Vec<(f64, f64)> {
-            let stride = a.len().div_ceil(MAX_PLOT_POINTS).max(1);
-            a.iter()
-                .zip(b)
-                .step_by(stride)
-                .map(|(x, y)| (x * 1e6, y * 1e6))
-                .collect()
-        };
-        let ode = xy(&s.ode[ix], &s.ode[iy]);
-        let rap = xy(&s.rapier[ix], &s.rapier[iy]);
-        let mut p = Panel::new(
-            if k == 0 {
-                label
-            } else {
-                format!("bearing \"{label}\"")
-            },
-            "x (µm)",
-            "y (µm)",
-        );
-        p.equal_aspect = true;
-        p.legend = Legend::UpperRight;
-        // Head room above the orbit for the legend.
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &(x, y) in ode.iter().chain(&rap) {
-            if x.is_finite() && y.is_finite() {
-                lo = lo.min(x.min(y));
-                hi = hi.max(x.max(y));
-            }
-        }
-        if lo < hi {
-            let r = hi - lo;
-            p.x_range = Some((lo - 0.05 * r, hi + 0.05 * r));
-            p.y_range = Some((lo - 0.05 * r, hi + 0.3 * r));
-        }
+    let s = &report.summary;
+    let mut p = Panel::new(
+        "relative difference rapier vs ODE".to_string(),
+        "rapier time step dt (s)",
+        "relative difference (-)",
+    );
+    p.log_x = true;
+    p.log_y = true;
+    p.legend = Legend::Outside;
+    let amp: Vec<(f64, f64)> = s
+        .dts
+        .iter()
+        .zip(&s.max_relative_error_per_dt)
+        .map(|(d, e)| (*d, *e))
+        .collect();
+    let rms: Vec<(f64, f64)> = s
+        .dts
+        .iter()
+        .zip(&s.rms_relative_difference)
+        .map(|(d, e)| (*d, *e))
+        .collect();
+    let mut a = Series::line(
+        Some("amplitude error".to_string()),
+        amp.clone(),
+        plot::color(0),
+    );
+    a.marker = Marker::Circle;
+    p.series.push(a);
+    let mut r = Series::line(Some("RMS difference".to_string()), rms, plot::color(1)).dash_index(1);
+    r.marker = Marker::Square;
+    p.series.push(r);
+    let (lo, hi) = (
+        s.dts.last().copied().unwrap_or(1e-6),
+        s.dts.first().copied().unwrap_or(1e-3),
+    );
+    if s.max_relative_error > 0.0 {
         p.series.push(
             Series::line(
-                Some("ODE (dopri5)".to_string()),
-                ode,
+                Some("dt -> 0 (extrap.)".to_string()),
+                vec![
+                    (lo / 1.5, s.max_relative_error),
+                    (hi * 1.5, s.max_relative_error),
+                ],
                 plotters::style::RGBColor(40, 40, 40),
             )
-            .width(2),
-        );
-        p.series.push(
-            Series::line(
-                Some(format!("rapier, dt = {dt:.3e} s")),
-                rap,
-                plot::color(k + 1),
-            )
-            .dashed()
+            .dash_index(1)
             .width(1),
         );
-        panels.push(p);
+        p.annotations.push(plot::Annotation::new(
+            (lo, s.max_relative_error),
+            format!("{:.2e}", s.max_relative_error),
+            plotters::style::RGBColor(40, 40, 40),
+        ));
     }
-    let cols = panels.len().clamp(1, 3);
-    let rows = panels.len().div_ceil(cols).max(1);
+    if let (true, Some(&(d0, e0))) = (s.observed_order.is_finite(), amp.last()) {
+        if e0 > 0.0 {
+            let q = s.observed_order;
+            p.series.push(
+                Series::line(
+                    Some(format!("slope {q:.2}")),
+                    vec![(d0, e0), (hi, e0 * (hi / d0).powf(q))],
+                    plot::color(2),
+                )
+                .dash_index(2)
+                .width(1),
+            );
+        }
+    }
+    for (d, e) in &amp {
+        p.annotations.push(plot::Annotation::new(
+            (*d, *e),
+            format!("{e:.1e}"),
+            plot::color(0),
+        ));
+    }
     Figure {
         title: Some(format!(
             "rapier cross-check \"{name}\": max relative error {:.2e} (extrapolated), order {}",
-            report.summary.max_relative_error,
-            if report.summary.observed_order.is_finite() {
-                format!("{:.2}", report.summary.observed_order)
+            s.max_relative_error,
+            if s.observed_order.is_finite() {
+                format!("{:.2}", s.observed_order)
             } else {
                 "n/a (two dts)".to_string()
             }
         )),
-        rows,
-        cols,
-        panel_size: (500, 500),
-        panels,
+        rows: 1,
+        cols: 1,
+        panel_size: (900, 560),
+        panels: vec![p],
     }
 }

@@ -9,13 +9,17 @@
 //! ([`whirl_core::solver::time_response::poincare_section`]). The table's fields are exactly
 //! those of [`TimeResponseParams`] plus `name`.
 //!
-//! Outputs: `<name>.csv` (`t`, the model's DOFs (`x, y, z, theta_x, theta_y`), the output
-//! points not already DOF columns (`x_<point>, y_<point>...`), then the velocities
-//! `<dof>_dot...`), `<name>_fft.csv` (`frequency_hz` and the amplitude spectrum of each
-//! column), `<name>_poincare.csv` (the same columns at the section times), and the plots
-//! `<name>_orbit`, `<name>_fft`, `<name>_poincare` (SVG and PNG; a panel per output point, or
-//! per DOF (its phase portrait) for a model without points). Two sources of one column name
-//! are refused at check.
+//! Outputs: `<name>.csv` (`t_s`, the model's DOFs with their units (`x_m, y_m, z_m,
+//! theta_x_rad, theta_y_rad`, [`Names`]), the output points not already DOF columns
+//! (`x_<point>_m, y_<point>_m...`), then the velocities (`x_dot_m_per_s`,
+//! `theta_x_dot_rad_per_s`...)), `<name>_fft.csv` (`frequency_hz` and `amp_<column>`, the
+//! amplitude spectrum of each column in its unit), `<name>_poincare.csv` (the history's
+//! columns at the section times), and the plots `<name>_orbit` (keyphasor dots at spin angle
+//! 0 mod 2 pi and a whirl arrow), `<name>_fft` (peaks labelled 1x, 2x, 0.5x for a spinning
+//! rotor, in Hz otherwise), `<name>_poincare` (SVG and PNG; a panel per output point, or per
+//! DOF (its phase portrait) for a model without points). The summary's `peaks` name the
+//! history file's columns, with each peak's `order` of the spin. Two sources of one column
+//! name are refused at check.
 //!
 //! With `speeds_rpm` (a list or `{ start, stop, step }`; a rotor model only) the run is
 //! repeated at each speed in parallel: the CSVs get a leading `speed_rpm` column (the runs one
@@ -34,10 +38,11 @@ use whirl_core::solver::time_response::{
 use whirl_core::solver::TimeResponse as Response;
 use whirl_core::{units, Budget, Error, Model, Result};
 
-/// Time integration from t = 0 to t_end with any solver. Writes <name>.csv (t, the model's DOFs,
-/// the output points not already DOF columns as x_<point>, y_<point>, then the velocities
-/// <dof>_dot), <name>_fft.csv (frequency_hz and the Hann-windowed one-sided amplitude spectrum of
-/// each column), <name>_poincare.csv (the state once per revolution of an unbalanced rotor, else
+/// Time integration from t = 0 to t_end with any solver. Writes <name>.csv (t_s, the model's DOFs
+/// with their units, x_m ... theta_y_rad, the output points not already DOF columns as
+/// x_<point>_m, y_<point>_m, then the velocities <dof>_dot_m_per_s or _rad_per_s),
+/// <name>_fft.csv (frequency_hz and amp_<column>, the Hann-windowed one-sided amplitude spectrum
+/// of each column, peaks labelled by their order of the spin on the plot), <name>_poincare.csv (the state once per revolution of an unbalanced rotor, else
 /// once per period of the excitations' fundamental, from dense output), the orbit, FFT and
 /// Poincare plots, and in summary.json the solver statistics, the FFT peaks and the verdict
 /// (growing / periodic / periodic with a decaying transient / quasi-periodic / unclassified).
@@ -56,11 +61,140 @@ named_params_serde!(TimeResponse, TimeResponseParams);
 /// At most this many points per line series in the plots (the orbit is decimated evenly).
 const MAX_PLOT_POINTS: usize = 12_000;
 
-fn csv_bytes(t: &Table) -> Result<Vec<u8>> {
+/// The CSV of `t` under the file's column names ([`file_column`]; the in-memory tables keep
+/// the library's names, `t`, `x`, `x_dot`).
+fn csv_bytes(t: &Table, names: &Names) -> Result<Vec<u8>> {
+    use std::io::Write;
     let mut v = Vec::new();
-    t.write_csv(&mut v)
-        .map_err(|e| Error::numerical("csv", e.to_string()))?;
+    let header: Vec<String> = t.columns.iter().map(|c| names.file(c)).collect();
+    let mut write = || -> std::io::Result<()> {
+        writeln!(v, "{}", header.join(","))?;
+        let mut line = String::new();
+        for r in 0..t.rows() {
+            line.clear();
+            for (i, c) in t.data.iter().enumerate() {
+                if i > 0 {
+                    line.push(',');
+                }
+                line.push_str(&format!("{:e}", c[r]));
+            }
+            writeln!(v, "{line}")?;
+        }
+        Ok(())
+    };
+    write().map_err(|e| Error::numerical("csv", e.to_string()))?;
     Ok(v)
+}
+
+/// The file names of the history's columns: `t_s`, each DOF with its unit (`x_m`,
+/// `theta_x_rad`), an output point's own columns in m (`x_left_m`), the velocities
+/// (`x_dot_m_per_s`, `theta_x_dot_rad_per_s`); a spectrum column is `amp_<that name>` (the
+/// one-sided amplitude, in the column's unit) next to `frequency_hz`.
+pub struct Names {
+    map: std::collections::HashMap<String, String>,
+}
+
+impl Names {
+    /// The names of `model`'s history columns.
+    pub fn of(model: &dyn Model) -> Names {
+        let mut map = std::collections::HashMap::new();
+        map.insert("t".to_string(), "t_s".to_string());
+        map.insert("speed_rpm".to_string(), "speed_rpm".to_string());
+        map.insert("frequency_hz".to_string(), "frequency_hz".to_string());
+        for d in model.dof_names() {
+            map.insert(d.clone(), crate::columns::dof_column(d));
+            map.insert(format!("{d}_dot"), crate::columns::velocity_column(d));
+        }
+        for p in point_columns(model).into_iter().filter(|p| p.own) {
+            map.insert(p.x.clone(), format!("{}_m", p.x));
+            map.insert(p.y.clone(), format!("{}_m", p.y));
+        }
+        Names { map }
+    }
+
+    /// The history file's name of library column `c` (`c` itself if unknown).
+    pub fn file(&self, c: &str) -> String {
+        self.map.get(c).cloned().unwrap_or_else(|| c.to_string())
+    }
+
+    /// The spectrum file's name of history column `c`: `amp_<file name>`.
+    pub fn spectrum(&self, c: &str) -> String {
+        format!("amp_{}", self.file(c))
+    }
+}
+
+/// A spectrum table under the spectrum file's names (`frequency_hz`, `amp_x_m`, ...).
+fn spectrum_names(names: &Names) -> Names {
+    let map = names
+        .map
+        .iter()
+        .map(|(k, v)| {
+            let n = if matches!(k.as_str(), "frequency_hz" | "speed_rpm" | "t") {
+                v.clone()
+            } else {
+                format!("amp_{v}")
+            };
+            (k.clone(), n)
+        })
+        .collect();
+    Names { map }
+}
+
+/// The summary's `peaks` under the file's column names, each with its unit and, for a
+/// spinning rotor, each peak's order of the spin (`order`: f / f_spin, 1 for 1x).
+fn peaks_json(r: &Response, names: &Names, speed: f64) -> Value {
+    let spin_hz = units::rad_s_to_hz(speed.abs());
+    let list: Vec<Value> = r
+        .peaks
+        .iter()
+        .map(|cp| {
+            let file = names.file(&cp.column);
+            let unit = crate::columns::unit(&file).unwrap_or("?");
+            let peaks: Vec<Value> = cp
+                .peaks
+                .iter()
+                .map(|p| {
+                    let mut e = serde_json::Map::new();
+                    e.insert("frequency_hz".into(), json!(p.frequency_hz));
+                    e.insert("amplitude".into(), json!(p.amplitude));
+                    if spin_hz > 0.0 {
+                        e.insert("order".into(), json!(p.frequency_hz / spin_hz));
+                        e.insert(
+                            "order_label".into(),
+                            json!(order_label(p.frequency_hz / spin_hz)),
+                        );
+                    }
+                    Value::Object(e)
+                })
+                .collect();
+            json!({ "column": file, "unit": unit, "peaks": peaks })
+        })
+        .collect();
+    Value::Array(list)
+}
+
+/// A spectral peak's order of the spin as an engineer labels it: `1x`, `2x` for a ratio within
+/// 1% of a whole multiple (up to 40x), `0.5x`, `1.5x`, `1/3x`, `2/3x` within 0.5% of a half or
+/// a third below 5x (subsynchronous whirl, rubs), otherwise the ratio itself (`0.24x`).
+pub fn order_label(order: f64) -> String {
+    let k = order.round();
+    if (1.0..=40.0).contains(&k) && (order - k).abs() <= 0.01 * order {
+        return format!("{k}x");
+    }
+    if order < 5.0 {
+        for den in [2.0, 3.0] {
+            let m = (order * den).round();
+            let exact = m / den;
+            if m >= 1.0 && m % den != 0.0 && (order - exact).abs() <= 0.005 * order {
+                return if den == 2.0 {
+                    format!("{exact}x")
+                } else {
+                    format!("{m}/3x")
+                };
+            }
+        }
+    }
+    format!("{order:.2}x")
 }
 
 whirl_core::register_plugin!(Analysis, "time_response", TimeResponse);
@@ -86,18 +220,28 @@ fn stacked(runs: &[(f64, Response)], table: impl Fn(&Response) -> &Table) -> Tab
 
 /// The report line of a run's peaks: every DOF and output-point coordinate (not the
 /// velocities) with peaks, up to 8 each.
-fn peak_lines(r: &Response, columns: &[String]) -> Vec<String> {
+fn peak_lines(r: &Response, columns: &[String], names: &Names, speed: f64) -> Vec<String> {
+    let spin_hz = units::rad_s_to_hz(speed.abs());
     columns
         .iter()
         .filter_map(|c| {
             let peaks = r.peaks_of(c);
             (!peaks.is_empty()).then(|| {
                 format!(
-                    "{c} peaks (Hz): {}",
+                    "{} peaks (Hz): {}",
+                    names.file(c),
                     peaks
                         .iter()
                         .take(8)
-                        .map(|p| format!("{:.3}", p.frequency_hz))
+                        .map(|p| if spin_hz > 0.0 {
+                            format!(
+                                "{:.3} ({})",
+                                p.frequency_hz,
+                                order_label(p.frequency_hz / spin_hz)
+                            )
+                        } else {
+                            format!("{:.3}", p.frequency_hz)
+                        })
                         .collect::<Vec<_>>()
                         .join(", ")
                 )
@@ -179,11 +323,16 @@ impl super::Analysis for TimeResponse {
             notes: r.notes.clone(),
             ..Default::default()
         };
-        out.file(format!("{}.csv", self.name), csv_bytes(&r.history)?);
-        out.file(format!("{}_fft.csv", self.name), csv_bytes(&r.spectrum)?);
+        let names = Names::of(model);
+        let spectrum = spectrum_names(&names);
+        out.file(format!("{}.csv", self.name), csv_bytes(&r.history, &names)?);
+        out.file(
+            format!("{}_fft.csv", self.name),
+            csv_bytes(&r.spectrum, &spectrum)?,
+        );
         out.file(
             format!("{}_poincare.csv", self.name),
-            csv_bytes(&r.poincare)?,
+            csv_bytes(&r.poincare, &names)?,
         );
         if let Value::Object(m) = super::summary_value("", &r.summary())? {
             for (k, v) in m {
@@ -192,6 +341,8 @@ impl super::Analysis for TimeResponse {
                 }
             }
         }
+        out.summary
+            .insert("peaks".into(), peaks_json(&r, &names, model.speed()));
         out.summary.insert(
             "speed_rpm".into(),
             json!(units::rad_s_to_rpm(model.speed())),
@@ -202,11 +353,16 @@ impl super::Analysis for TimeResponse {
         out.report.push(verdict_line(&r));
         out.warnings.extend(growth_warning(&r));
         let panels = panels(model);
-        out.report
-            .extend(peak_lines(&r, &displacement_columns(model)));
+        out.report.extend(peak_lines(
+            &r,
+            &displacement_columns(model),
+            &names,
+            model.speed(),
+        ));
         if ctx.plots {
             let runs = [(None, &r)];
-            self.plots(&mut out, &panels, &runs, model.speed())?;
+            let spin = model.rotor().map(|_| model.speed());
+            self.plots(&mut out, &panels, &runs, model.speed(), &[spin])?;
         }
         Ok(out)
     }
@@ -227,18 +383,21 @@ impl TimeResponse {
     fn run_speeds(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
         let runs = time_response_speeds(model, &self.params, &ctx.budget)?;
         let mut out = AnalysisOutput::default();
+        let names = Names::of(model);
+        let spectrum = spectrum_names(&names);
         out.file(
             format!("{}.csv", self.name),
-            csv_bytes(&stacked(&runs, |r| &r.history))?,
+            csv_bytes(&stacked(&runs, |r| &r.history), &names)?,
         );
         out.file(
             format!("{}_fft.csv", self.name),
-            csv_bytes(&stacked(&runs, |r| &r.spectrum))?,
+            csv_bytes(&stacked(&runs, |r| &r.spectrum), &spectrum)?,
         );
         out.file(
             format!("{}_poincare.csv", self.name),
-            csv_bytes(&stacked(&runs, |r| &r.poincare))?,
+            csv_bytes(&stacked(&runs, |r| &r.poincare), &names)?,
         );
+        let sense = if model.speed() < 0.0 { -1.0 } else { 1.0 };
         let columns = displacement_columns(model);
         let mut per_speed = Vec::new();
         for (rpm, r) in &runs {
@@ -251,10 +410,12 @@ impl TimeResponse {
                     }
                 }
             }
+            let speed = sense * units::rpm_to_rad_s(*rpm);
+            e.insert("peaks".into(), peaks_json(r, &names, speed));
             per_speed.push(Value::Object(e));
             out.report.push(format!("{rpm} rpm: {}", stats_line(r)));
             out.report.push(format!("{rpm} rpm: {}", verdict_line(r)));
-            for l in peak_lines(r, &columns) {
+            for l in peak_lines(r, &columns, &names, speed) {
                 out.report.push(format!("{rpm} rpm: {l}"));
             }
             if let Some(w) = growth_warning(r) {
@@ -284,7 +445,11 @@ impl TimeResponse {
                 .iter()
                 .map(|(s, _)| units::rpm_to_rad_s(*s))
                 .fold(0.0, f64::max);
-            self.plots(&mut out, &panels(model), &list, top)?;
+            let spins: Vec<Option<f64>> = runs
+                .iter()
+                .map(|(rpm, _)| model.rotor().map(|_| sense * units::rpm_to_rad_s(*rpm)))
+                .collect();
+            self.plots(&mut out, &panels(model), &list, top, &spins)?;
         }
         Ok(out)
     }
@@ -295,10 +460,11 @@ impl TimeResponse {
         panels: &[PanelSpec],
         runs: &[(Option<&str>, &Response)],
         speed: f64,
+        spins: &[Option<f64>],
     ) -> Result<()> {
         out.plot(
             &format!("{}_orbit", self.name),
-            &orbit_figure(&self.name, panels, runs),
+            &orbit_figure(&self.name, panels, runs, spins),
         )?;
         out.plot(
             &format!("{}_fft", self.name),
@@ -409,11 +575,117 @@ fn grid(title: String, panels: Vec<Panel>, size: (u32, u32)) -> Figure {
     }
 }
 
-/// The orbits (µm) of each panel over the recorded window, equal axes; a curve per run.
+/// The keyphasor marks of an orbit sampled at `times`: the positions where the spin angle
+/// `speed t` passes a multiple of 2 pi (linear interpolation between samples), at most the
+/// last `max` of them.
+pub fn keyphasor_points(
+    times: &[f64],
+    xy: &[(f64, f64)],
+    speed: f64,
+    max: usize,
+) -> Vec<(f64, f64)> {
+    let turn = |t: f64| (speed.abs() * t / (2.0 * std::f64::consts::PI)).floor();
+    let mut out = Vec::new();
+    for i in 1..times.len().min(xy.len()) {
+        let (t0, t1) = (times[i - 1], times[i]);
+        let k = turn(t1);
+        let at_start = i == 1 && speed.abs() * t0 == 0.0;
+        if at_start {
+            out.push(xy[0]);
+        }
+        if k > turn(t0) {
+            let tk = k * 2.0 * std::f64::consts::PI / speed.abs();
+            let f = if t1 > t0 { (tk - t0) / (t1 - t0) } else { 0.0 };
+            let (a, b) = (xy[i - 1], xy[i]);
+            out.push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
+        }
+    }
+    let n = out.len();
+    out.split_off(n.saturating_sub(max))
+}
+
+/// The signed area swept by an orbit (`> 0` counter-clockwise, x towards y).
+fn swept_area(pts: &[(f64, f64)]) -> f64 {
+    pts.windows(2)
+        .map(|w| w[0].0 * w[1].1 - w[1].0 * w[0].1)
+        .sum::<f64>()
+        / 2.0
+}
+
+/// Marks an orbit in `panel`: keyphasor dots (`keyphasor`, the positions at spin angle 0
+/// mod 2 pi) and an arrow along the orbit's last part in the direction of travel; with a spin
+/// (`speed`, rad/s, its sign the spin sense about +z) the arrow's legend names the whirl:
+/// forward when the orbit turns with the spin, backward against it.
+pub fn mark_orbit(
+    panel: &mut Panel,
+    orbit: &[(f64, f64)],
+    keyphasor: Vec<(f64, f64)>,
+    speed: Option<f64>,
+    color: plotters::style::RGBColor,
+    legend: bool,
+) {
+    if !keyphasor.is_empty() {
+        let mut s = Series::scatter(
+            legend.then(|| "keyphasor".to_string()),
+            keyphasor,
+            plotters::style::BLACK,
+            Marker::Circle,
+        );
+        s.marker_size = 4;
+        panel.series.push(s);
+    }
+    let n = orbit.len();
+    if n < 8 {
+        return;
+    }
+    // An arrow along the orbit over 12% of its extent, ending at its last tenth.
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in orbit {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let extent = (x1 - x0).max(y1 - y0);
+    let end = n - 1 - n / 10;
+    let mut start = end;
+    let mut run = 0.0;
+    while start > 0 && run < 0.12 * extent {
+        run += (orbit[start].0 - orbit[start - 1].0).hypot(orbit[start].1 - orbit[start - 1].1);
+        start -= 1;
+    }
+    if start == end || run == 0.0 {
+        return;
+    }
+    // Black, so that it shows on the orbit's own colour.
+    panel.arrows.push(plot::Arrow {
+        from: orbit[start],
+        to: orbit[end],
+        color: plotters::style::BLACK,
+    });
+    if let (Some(w), true) = (speed.filter(|w| *w != 0.0), legend) {
+        let tail = &orbit[n.saturating_sub(n / 2)..];
+        let area = swept_area(tail);
+        if area != 0.0 {
+            let forward = (area > 0.0) == (w > 0.0);
+            panel.series.push(Series::line(
+                Some(if forward {
+                    "forward whirl".to_string()
+                } else {
+                    "backward whirl".to_string()
+                }),
+                Vec::new(),
+                color,
+            ));
+        }
+    }
+}
+
+/// The orbits (µm) of each panel over the recorded window, equal axes; a curve per run, each
+/// with its keyphasor dots and whirl arrow ([`mark_orbit`]; `spins` the runs' spin speeds,
+/// rad/s, `None` for a model that does not spin).
 pub fn orbit_figure(
     name: &str,
     panels: &[PanelSpec],
     runs: &[(Option<&str>, &Response)],
+    spins: &[Option<f64>],
 ) -> Figure {
     let panels = panels
         .iter()
@@ -425,11 +697,7 @@ pub fn orbit_figure(
                 spec.y_label.clone(),
             );
             p.equal_aspect = true;
-            p.legend = if runs.len() > 1 {
-                Legend::UpperRight
-            } else {
-                Legend::Hidden
-            };
+            p.legend = Legend::Outside;
             let mut all = Vec::new();
             for (i, (label, r)) in runs.iter().enumerate() {
                 let pts = xy_um(
@@ -440,8 +708,25 @@ pub fn orbit_figure(
                 );
                 all.extend_from_slice(&pts);
                 let color = plot::color(if runs.len() > 1 { i } else { k });
+                let spin = spins.get(i).copied().flatten();
+                let keys = match (spin, r.history.column("t")) {
+                    (Some(w), Some(t)) if w != 0.0 => {
+                        let full = xy_um(&r.history, &spec.x, &spec.y, usize::MAX);
+                        keyphasor_points(t, &full, w, 60)
+                    }
+                    _ => Vec::new(),
+                };
                 p.series
-                    .push(Series::line(label.map(str::to_string), pts, color));
+                    .push(Series::line(label.map(str::to_string), pts.clone(), color));
+                let point_panel = spec.y != format!("{}_dot", spec.x);
+                mark_orbit(
+                    &mut p,
+                    &pts,
+                    keys,
+                    spin.filter(|_| point_panel),
+                    color,
+                    i == 0,
+                );
             }
             if let Some((xr, yr)) = square_ranges(&all) {
                 p.x_range = Some(xr);
@@ -458,7 +743,7 @@ pub fn orbit_figure(
     grid(
         format!("Orbits \"{name}\", t = {t0:.3} .. {t1:.3} s"),
         panels,
-        (480, 480),
+        (640, 480),
     )
 }
 
@@ -512,8 +797,12 @@ pub fn fft_figure(
                         Some(l) => format!("{c}, {l}"),
                         None => c.clone(),
                     };
-                    p.series
-                        .push(Series::line(Some(lab), pts, plot::color(line)).width(1));
+                    // x solid and wide under y dashed and thin: neither hides the other.
+                    p.series.push(
+                        Series::line(Some(lab), pts, plot::color(line))
+                            .width(if i == 0 { 3 } else { 1 })
+                            .dash_index(i),
+                    );
                     line += 1;
                     let peaks: Vec<(f64, f64)> = r
                         .peaks
@@ -536,6 +825,40 @@ pub fn fft_figure(
             if top > 0.0 {
                 // Seven decades below the largest line: the integrator's noise floor stays out.
                 p.y_range = Some((top * 1e-7, top * 3.0));
+            }
+            // The largest peaks of the panel's columns (first run), each once: the order of
+            // the spin (1x, 2x, 0.5x) where the rotor spins, else the frequency.
+            if let Some((_, r)) = runs.first() {
+                let mut all: Vec<(f64, f64)> = r
+                    .peaks
+                    .iter()
+                    .filter(|cp| spec.spectra.contains(&cp.column))
+                    .flat_map(|cp| cp.peaks.iter())
+                    .filter(|pk| pk.frequency_hz <= fmax)
+                    .map(|pk| (pk.frequency_hz, pk.amplitude * 1e6))
+                    .collect();
+                all.sort_by(|a, b| b.1.total_cmp(&a.1));
+                let mut shown: Vec<(f64, f64)> = Vec::new();
+                for q in all {
+                    if shown.len() == 8 {
+                        break;
+                    }
+                    if shown
+                        .iter()
+                        .all(|s| (s.0 - q.0).abs() > 0.02 * fmax.max(1e-12))
+                    {
+                        shown.push(q);
+                    }
+                }
+                for (f, a) in shown {
+                    let text = if spin_hz > 0.0 {
+                        order_label(f / spin_hz)
+                    } else {
+                        format!("{f:.2} Hz")
+                    };
+                    p.annotations
+                        .push(plot::Annotation::new((f, a), text, plotters::style::BLACK));
+                }
             }
             p
         })
@@ -608,6 +931,44 @@ mod tests {
         let t: toml::Table = toml::from_str("t_end = 1.0").unwrap();
         let e = super::super::split_named::<TimeResponseParams>(t).unwrap_err();
         assert!(e.contains("missing field"), "{e}");
+    }
+
+    #[test]
+    fn peak_orders_are_labelled_as_an_engineer_would() {
+        for (order, text) in [
+            (1.0, "1x"),
+            (0.999, "1x"),
+            (2.004, "2x"),
+            (0.5, "0.5x"),
+            (0.501, "0.5x"),
+            (1.5, "1.5x"),
+            (1.0 / 3.0, "1/3x"),
+            (2.0 / 3.0, "2/3x"),
+            (0.24, "0.24x"),
+            (2.25, "2.25x"),
+            (7.3, "7.30x"),
+        ] {
+            assert_eq!(order_label(order), text, "{order}");
+        }
+    }
+
+    #[test]
+    fn keyphasor_marks_fall_at_whole_revolutions() {
+        // A circle at 10 rad/s sampled every 0.01 s: the position at t = 2 pi k / 10.
+        let w: f64 = 10.0;
+        let t: Vec<f64> = (0..=2000).map(|i| i as f64 * 0.01).collect();
+        let xy: Vec<(f64, f64)> = t.iter().map(|t| ((w * t).cos(), (w * t).sin())).collect();
+        let k = keyphasor_points(&t, &xy, w, 100);
+        // t = 0 and the whole turns within 20 s (2 pi k / 10 = 0.628 k s: k = 1..31).
+        assert_eq!(k.len(), 32);
+        // Linear interpolation on a chord of 0.1 rad: off the circle by at most
+        // 0.1^2 / 8 = 1.25e-3.
+        for p in &k {
+            assert!((p.0 - 1.0).abs() < 1.3e-3 && p.1.abs() < 1e-4, "{p:?}");
+        }
+        assert_eq!(keyphasor_points(&t, &xy, w, 5).len(), 5);
+        // Counter-clockwise for a positive spin: forward whirl.
+        assert!(swept_area(&xy) > 0.0);
     }
 
     #[test]

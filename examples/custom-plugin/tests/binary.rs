@@ -98,7 +98,11 @@ fn every_example_runs_with_the_plugins_names_in_its_outputs() {
             let csv = Csv::parse(
                 &std::fs::read_to_string(dir.path().join(stem).join("orbit.csv")).unwrap(),
             );
-            assert_eq!(csv.header, ["t", "x", "y", "x_dot", "y_dot"], "{stem}");
+            assert_eq!(
+                csv.header,
+                ["t_s", "x_m", "y_m", "x_dot_m_per_s", "y_dot_m_per_s"],
+                "{stem}"
+            );
             assert!(out.contains("verdict: periodic"), "{stem}: {out}");
             assert!(out.contains("once per revolution"), "{stem}: {out}");
         }
@@ -116,7 +120,7 @@ fn every_example_runs_with_the_plugins_names_in_its_outputs() {
     let csv = Csv::parse(
         &std::fs::read_to_string(dir.path().join("duffing_time_response/response.csv")).unwrap(),
     );
-    assert_eq!(csv.header, ["t", "x", "x_dot"]);
+    assert_eq!(csv.header, ["t_s", "x_m", "x_dot_m_per_s"]);
 }
 
 /// The errors a plugin user meets name the field: a misspelt field, an unknown type (listing
@@ -160,7 +164,7 @@ fn config_errors_name_the_field() {
 }
 
 /// A model without output points (the Duffing oscillator) still gets its amplitude columns,
-/// under its DOF's name (`amax_x`), and the refined compliance peak of the linear oscillator
+/// under its DOF's name (`amax_over_f0_x_m_per_N`: the force's compliance), and the refined compliance peak of the linear oscillator
 /// (k3 = 0, zeta = 0.01) equals the closed form: at w0 sqrt(1 - 2 zeta^2), |X / F| =
 /// 1 / (2 zeta sqrt(1 - zeta^2)) / k (Den Hartog, Mechanical Vibrations, 4th ed., ch. 2.6),
 /// to 1e-6 relative.
@@ -173,7 +177,10 @@ fn a_model_without_points_reports_its_dofs() {
         &["run", p.to_str().unwrap(), "--out", "d", "--no-plots"],
     ));
     let csv = std::fs::read_to_string(dir.path().join("d/compliance.csv")).unwrap();
-    assert_eq!(csv.lines().next(), Some("speed_rpm,frequency_hz,amax_x"));
+    assert_eq!(
+        csv.lines().next(),
+        Some("speed_rpm,frequency_hz,amax_over_f0_x_m_per_N")
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("d/summary.json")).unwrap())
             .unwrap();

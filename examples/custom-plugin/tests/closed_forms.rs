@@ -102,11 +102,18 @@ fn harmonic_balance_finds_the_exact_circular_orbit() {
     let r = zr.hypot(zi);
     let files = run(&std::fs::read_to_string(example("jeffcott_harmonic_balance.toml")).unwrap());
     let point = Csv::parse(file(&files, "hb_point.csv"));
-    for col in ["amax_disk", "amax_ring", "amp_x", "amp_y", "x_h1", "y_h1"] {
+    for col in [
+        "amax_disk",
+        "amax_ring",
+        "max_abs_x",
+        "max_abs_y",
+        "amp_x_h1",
+        "amp_y_h1",
+    ] {
         let v = point.column(col)[0];
         assert!((v - r).abs() <= 1e-10 * r, "{col}: {v:e} vs {r:e}");
     }
-    for col in ["x_h0", "x_h2", "x_h3"] {
+    for col in ["amp_x_h0", "amp_x_h2", "amp_x_h3"] {
         assert!(point.column(col)[0] <= 1e-12 * r, "{col}");
     }
     // The continuation: below contact onset the linear circle, above it the closed form.
@@ -157,7 +164,7 @@ fn harmonic_response_is_the_linear_unbalance_circle() {
     let h = &s["analyses"]["steady"]["harmonics"][0];
     assert_eq!(h["source"], "unbalance");
     for d in ["x", "y"] {
-        let a = h["dofs"][d]["amplitude"].as_f64().unwrap();
+        let a = h["dofs"][d]["amplitude_m"].as_f64().unwrap();
         assert!((a - r).abs() <= 1e-12 * r, "{d}: {a:e} vs {r:e}");
     }
 }
@@ -181,7 +188,7 @@ fn duffing_peak_lies_on_the_exact_backbone() {
             .iter()
             .map(|h| 2.0 * std::f64::consts::PI * h)
             .collect();
-        (w, csv.column("amp_x"))
+        (w, csv.column("max_abs_x"))
     };
     let (w1, a1) = curve("hb1");
     assert!(w1.len() > 50);

@@ -528,6 +528,11 @@ pub struct HbPoint {
     /// `max Re(s)` (1/s), the real part of the leading Floquet exponent: always finite when
     /// stability was computed.
     pub leading_exponent: Option<f64>,
+    /// `|Im s|` of that leading exponent (rad/s, in `[0, w/2]`): 0 for a real Floquet
+    /// multiplier above +1 (a fold or a branch point), `w/2` for one below -1 (period
+    /// doubling), in between for a complex pair (Neimark-Sacker); `None` when stability was
+    /// not asked for.
+    pub leading_exponent_imag: Option<f64>,
     pub newton_iterations: usize,
 }
 
@@ -871,6 +876,7 @@ fn make_point(
         stable: None,
         leading_multiplier: None,
         leading_exponent: None,
+        leading_exponent_imag: None,
         newton_iterations: iterations,
     }
 }
@@ -1042,6 +1048,7 @@ pub fn solve_from(
         p.stable = Some(s.stable);
         p.leading_multiplier = s.leading_multiplier;
         p.leading_exponent = Some(s.leading_exponent);
+        p.leading_exponent_imag = Some(s.leading_exponent_imag());
     }
     out.points.push(p);
     Ok(out)
@@ -1181,6 +1188,7 @@ pub fn run(
                     pt.stable = Some(s.stable);
                     pt.leading_multiplier = s.leading_multiplier;
                     pt.leading_exponent = Some(s.leading_exponent);
+                    pt.leading_exponent_imag = Some(s.leading_exponent_imag());
                     Ok(pt)
                 },
             )

@@ -43,6 +43,14 @@ pub struct Stability {
     pub exponents: Vec<(f64, f64)>,
 }
 
+impl Stability {
+    /// `|Im s|` of the leading exponent (rad/s): what kind of Floquet multiplier leaves the
+    /// unit circle first (0: real, > 1; `w/2`: real, < -1; else a complex pair).
+    pub fn leading_exponent_imag(&self) -> f64 {
+        self.exponents.first().map_or(0.0, |e| e.1.abs())
+    }
+}
+
 /// The connected components of the coupling graph of the `nd` unknowns: i and j are coupled
 /// when any of `mats` has a nonzero (i, j) or (j, i) entry. Each component's unknowns are in
 /// increasing order; the components are ordered by their first unknown.

@@ -187,22 +187,39 @@ pub struct Signals {
 }
 
 impl CrosscheckReport {
-    /// `dt,quantity,kind,ode,rapier,relative_difference`, one line per row.
+    /// `dt_s,quantity,kind,ode_m,rapier_m,ode_hz,rapier_hz,relative_difference`, one line per
+    /// row (amplitudes and RMS values in the `_m` pair, tone frequencies in the `_hz` pair).
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("dt,quantity,kind,ode,rapier,relative_difference\n");
+        // One unit per column: amplitudes and RMS values (lateral displacements) in m, tone
+        // frequencies in Hz; the other pair of a row is empty.
+        let mut s = String::from(
+            "dt_s,quantity,kind,ode_m,rapier_m,ode_hz,rapier_hz,relative_difference\n",
+        );
         for r in &self.rows {
+            let (kind, m, hz) = match r.kind {
+                Quantity::Amplitude => (
+                    "amplitude",
+                    format!("{:e},{:e}", r.ode, r.rapier),
+                    ",".to_string(),
+                ),
+                Quantity::Frequency => (
+                    "frequency",
+                    ",".to_string(),
+                    format!(
+                        "{:e},{:e}",
+                        units::rad_s_to_hz(r.ode),
+                        units::rad_s_to_hz(r.rapier)
+                    ),
+                ),
+                Quantity::Rms => (
+                    "rms",
+                    format!("{:e},{:e}", r.ode, r.rapier),
+                    ",".to_string(),
+                ),
+            };
             s.push_str(&format!(
-                "{:e},{},{},{:e},{:e},{:e}\n",
-                r.dt,
-                r.quantity,
-                match r.kind {
-                    Quantity::Amplitude => "amplitude",
-                    Quantity::Frequency => "frequency",
-                    Quantity::Rms => "rms",
-                },
-                r.ode,
-                r.rapier,
-                r.relative_difference
+                "{:e},{},{kind},{m},{hz},{:e}\n",
+                r.dt, r.quantity, r.relative_difference
             ));
         }
         s
