@@ -159,6 +159,9 @@ pub struct Annotation {
     pub at: (f64, f64),
     pub text: String,
     pub color: RGBColor,
+    /// The text's top-left corner relative to the point, pixels (default `(5, -18)`: above
+    /// right).
+    pub offset: (i32, i32),
 }
 
 impl Annotation {
@@ -167,7 +170,14 @@ impl Annotation {
             at,
             text: text.into(),
             color,
+            offset: (5, -18),
         }
+    }
+
+    /// The same label below right of the point (for a neighbour's label above).
+    pub fn below(mut self) -> Self {
+        self.offset = (7, 2);
+        self
     }
 }
 
@@ -703,7 +713,7 @@ where
         let font = (FAMILY, 14).into_font().color(&a.color);
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at(a.at) + Text::new(a.text.clone(), (5, -18), font),
+                EmptyElement::at(a.at) + Text::new(a.text.clone(), a.offset, font),
             ))
             .map_err(plot_error)?;
     }

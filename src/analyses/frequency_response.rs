@@ -416,24 +416,27 @@ pub fn figure(
                 }
             }
             // Every peak is marked; the frequency is written next to the larger ones first,
-            // leaving out a label that would sit on one already written (within 2.5% of the
-            // span in frequency and a factor 4 in amplitude).
+            // above the peak, or below it when a label near it (within 6% of the span in
+            // frequency and a factor 4 in amplitude) is above; left out when both are taken.
             labels.sort_by(|a, b| b.1.total_cmp(&a.1));
-            let near = 0.025 * (span.1 - span.0).abs();
-            let mut written: Vec<(f64, f64)> = Vec::new();
+            let near = 0.06 * (span.1 - span.0).abs();
+            let mut written: Vec<(f64, f64, bool)> = Vec::new();
             for (f, a, s) in labels {
-                if written
-                    .iter()
-                    .any(|w| (w.0 - f).abs() < near && (w.1 / a).max(a / w.1) < 4.0)
-                {
-                    continue;
-                }
-                written.push((f, a));
-                panel.annotations.push(plot::Annotation::new(
-                    (f, a),
-                    format!("{f:.2} Hz"),
-                    plot::color(s),
-                ));
+                let taken = |below: bool| {
+                    written.iter().any(|w| {
+                        w.2 == below && (w.0 - f).abs() < near && (w.1 / a).max(a / w.1) < 4.0
+                    })
+                };
+                let below = match (taken(false), taken(true)) {
+                    (false, _) => false,
+                    (true, false) => true,
+                    (true, true) => continue,
+                };
+                written.push((f, a, below));
+                let label = plot::Annotation::new((f, a), format!("{f:.2} Hz"), plot::color(s));
+                panel
+                    .annotations
+                    .push(if below { label.below() } else { label });
             }
             panel
         })
