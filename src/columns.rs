@@ -36,18 +36,22 @@ const DIMENSIONLESS: &[&str] = &[
     "relative_difference",
     "mode",
     "order",
+    "zeta",
+    "log_dec",
 ];
 
 /// Dimensionless columns: name prefixes (`amax_over_x0_<point>`, `zeta_<k>`).
 const DIMENSIONLESS_PREFIXES: &[&str] = &["amax_over_x0_", "zeta_", "log_dec_", "mac_", "af_"];
 
 /// The unit of column `name`: `"s"`, `"m"`, `"m/N"`, ..., `"-"` for a dimensionless one
-/// (an exact name of the list, a prefix such as `amax_over_x0_`, or a `_ratio` suffix), `None`
+/// (an exact name of the list, a prefix such as `amax_over_x0_`, or a `_ratio` or `_norm`
+/// (normalised: a mode shape) suffix), `None`
 /// for a name that names no unit.
 pub fn unit(name: &str) -> Option<&'static str> {
     if DIMENSIONLESS.contains(&name)
         || DIMENSIONLESS_PREFIXES.iter().any(|p| name.starts_with(p))
         || name.ends_with("_ratio")
+        || name.ends_with("_norm")
     {
         return Some("-");
     }

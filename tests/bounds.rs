@@ -168,14 +168,15 @@ fn sweeps_are_bounded_in_the_product_of_their_axes() {
         &[],
         &["analyses[0].frequency_hz: 1.0e12 frequency-speed points"],
     );
-    // A Campbell diagram of 5e6 speeds (12 GB, measured 2.2 kB per speed).
+    // A Campbell diagram of 5e6 speeds (24 GB: 976 bytes per speed and mode of the 5-DOF
+    // rotor with tracking and the long CSV, campbell.rs `check_budget`).
     expect_refused(
         &format!(
             "{}[[analyses]]\nname = \"c\"\ntype = \"campbell\"\nspeeds_rpm = {{ start = 0.0, stop = 1000.0, step = 2.0e-4 }}\n",
             rotor()
         ),
         &[],
-        &["analyses[0].speeds_rpm: 5.0e6 speeds (1.2e10 bytes)"],
+        &["analyses[0].speeds_rpm: 5.0e6 speeds (2.4e10 bytes)"],
     );
     // A range whose count overflows is too many, not empty.
     expect_refused(

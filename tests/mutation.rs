@@ -45,7 +45,12 @@ const MUTANTS_PER_EXAMPLE: usize = 8;
 /// blocks without using CPU.
 const CPU_LIMIT_S: u64 = 10;
 const WALL_LIMIT: Duration = Duration::from_secs(60);
-const MEMORY_LIMIT: u64 = 2 << 30;
+/// Address space of one command. faer's matrix products (private-gemm-x86) reserve, untouched,
+/// a packing buffer of twice the L3 cache per thread on first use: 960 MiB per thread on this
+/// VM, which reports 480 MiB of L3, so an FE rotor's harmonic balance (faer's blocked LU on
+/// two rayon threads and the main one) reserves about 3 GiB of address space while it uses
+/// 55 MB; 8 GiB leaves that room and still stops a real hog.
+const MEMORY_LIMIT: u64 = 8 << 30;
 const WORKERS: usize = 2;
 
 /// Mutants found failing by longer runs of this test (`WHIRL_MUTANTS=40` with the seed 12,

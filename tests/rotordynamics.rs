@@ -216,7 +216,7 @@ fn mode_shapes_normalised_with_table2_frequencies_and_whirl() {
                 .collect();
             let (mut top, mut phase) = (0.0, 0.0);
             for r in &mine {
-                for (a, p) in [("amp_x", "phase_x_deg"), ("amp_y", "phase_y_deg")] {
+                for (a, p) in [("amp_x_norm", "phase_x_deg"), ("amp_y_norm", "phase_y_deg")] {
                     if f(&r[c(a)]) > top {
                         top = f(&r[c(a)]);
                         phase = f(&r[c(p)]);

@@ -11,7 +11,8 @@
 //! for a positive speed), backward when less, `none` (a straight line) when equal to 1e-3.
 //!
 //! Outputs: `<name>.csv`, one row per speed, mode and point: `speed_rpm, mode, frequency_hz,
-//! zeta, log_dec, mode_whirl, point, z_m, re_x, im_x, re_y, im_y, amp_x, phase_x_deg, amp_y,
+//! zeta, log_dec, mode_whirl, point, z_m, re_x_norm, im_x_norm, re_y_norm, im_y_norm, amp_x_norm,
+//! phase_x_deg, amp_y_norm,
 //! phase_y_deg, point_whirl` (`z_m` empty for output points; shapes dimensionless); per speed
 //! `<name>_<i>.svg`/`.png` (i = 1.. in the order of `speeds_rpm`): a panel per mode, the two
 //! planes x-z and y-z along the shaft (real parts at phase 0, moduli as envelopes) for a model
@@ -239,13 +240,13 @@ impl super::Analysis for ModeShapes {
         header.extend([
             "point",
             "z_m",
-            "re_x",
-            "im_x",
-            "re_y",
-            "im_y",
-            "amp_x",
+            "re_x_norm",
+            "im_x_norm",
+            "re_y_norm",
+            "im_y_norm",
+            "amp_x_norm",
             "phase_x_deg",
-            "amp_y",
+            "amp_y_norm",
             "phase_y_deg",
             "point_whirl",
         ]);

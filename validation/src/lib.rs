@@ -7,8 +7,8 @@
 //!
 //! Depends on `whirl-core`, `whirl-models` and `whirl-solvers`.
 
-pub mod fe_ross;
 pub mod fe_cases;
+pub mod fe_ross;
 pub mod hb_cases;
 pub mod paper;
 pub mod rapier;

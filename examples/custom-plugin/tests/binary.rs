@@ -141,7 +141,10 @@ fn config_errors_name_the_field() {
     let e = error(&check(
         &base.replace("type = \"jeffcott\"", "type = \"laval\""),
     ));
-    assert!(e.contains("duffing, jeffcott, rigid_rotor"), "{e}");
+    assert!(
+        e.contains("duffing, fe_rotor, jeffcott, rigid_rotor"),
+        "{e}"
+    );
     let e = error(&check(
         &base.replace("k = 1.0e9, clearance", "k = -1.0, clearance"),
     ));
