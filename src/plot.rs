@@ -429,6 +429,15 @@ pub fn tick_label(v: f64) -> String {
     }
 }
 
+/// A y tick label on an axis spanning `range`: a tick that is zero up to the round-off of the
+/// tick arithmetic (`-2.2e-16` on a symmetric axis) reads `0`.
+pub fn axis_tick_label(v: f64, range: (f64, f64)) -> String {
+    if v.abs() <= 1e-9 * (range.1 - range.0).abs() {
+        return "0".into();
+    }
+    tick_label(v)
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
@@ -554,7 +563,13 @@ where
         .x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
         .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| {
+            if panel.log_y {
+                tick_label(*v)
+            } else {
+                axis_tick_label(*v, y_range)
+            }
+        })
         .label_style((FAMILY, 15).into_font())
         .axis_desc_style((FAMILY, 17).into_font())
         .light_line_style(RGBColor(235, 235, 235))
@@ -996,5 +1011,11 @@ mod tests {
         assert_eq!(tick_label(1e-5), "1e-5");
         assert_eq!(tick_label(2.5e7), "2.5e7");
         assert_eq!(tick_label(0.0), "0");
+        // Round-off at zero on a symmetric axis reads 0; a small tick on a small axis does not.
+        assert_eq!(axis_tick_label(-2.2e-16, (-1.1, 1.1)), "0");
+        assert_eq!(
+            axis_tick_label(2e-6, (0.0, 1e-5)),
+            "2.0e-6".replace(".0e", "e")
+        );
     }
 }
