@@ -164,3 +164,34 @@ mod tests {
         assert!(s.is_nan());
     }
 }
+
+/// Golden-section search for the maximum of a unimodal `f` on `[a, b]`: the abscissa to
+/// `rel_tol` relative and the value there (the value is flat to about `rel_tol^2`). Refines the
+/// peaks of frequency-response sweeps and unbalance responses on the exact response.
+pub fn golden_section_max<E>(
+    f: &mut impl FnMut(f64) -> std::result::Result<f64, E>,
+    a: f64,
+    b: f64,
+    rel_tol: f64,
+) -> std::result::Result<(f64, f64), E> {
+    let g = (5.0_f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (a, b);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    while (b - a) > rel_tol * b.abs().max(1e-300) {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d)?;
+        }
+    }
+    Ok(if fc > fd { (c, fc) } else { (d, fd) })
+}

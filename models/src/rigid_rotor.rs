@@ -709,14 +709,9 @@ impl Model for RigidRotor {
     /// Replaces excitation `index` by its [`Excitation::with_frequency`] copy, validated as
     /// [`RigidRotor::new`] validates it: the same model a rebuild would give.
     fn set_excitation_frequency(&mut self, index: usize, omega: f64) -> Result<bool> {
-        let Some(e) = self
-            .excitations
-            .get(index)
-            .and_then(|e| e.with_frequency(omega))
-        else {
+        let Some(e) = crate::excitation::moved_excitation(&self.excitations, index, omega)? else {
             return Ok(false);
         };
-        e.validate(&excitation_field(index))?;
         self.excitations[index] = e;
         self.has_rotation = self.base_rotates();
         Ok(true)

@@ -248,26 +248,12 @@ pub fn refined_peaks(
         .into_iter()
         .map(|i| {
             // Golden-section search for the maximum on [w_{i-1}, w_{i+1}].
-            let g = (5.0_f64.sqrt() - 1.0) / 2.0;
-            let (mut a, mut b) = (fr.frequencies[i - 1], fr.frequencies[i + 1]);
-            let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-            let (mut fc, mut fd) = (response(c)?, response(d)?);
-            while (b - a) > 1e-12 * b.abs() {
-                if fc > fd {
-                    b = d;
-                    d = c;
-                    fd = fc;
-                    c = b - g * (b - a);
-                    fc = response(c)?;
-                } else {
-                    a = c;
-                    c = d;
-                    fc = fd;
-                    d = a + g * (b - a);
-                    fd = response(d)?;
-                }
-            }
-            let (w, amp) = if fc > fd { (c, fc) } else { (d, fd) };
+            let (w, amp) = crate::math::golden_section_max(
+                &mut |w| response(w),
+                fr.frequencies[i - 1],
+                fr.frequencies[i + 1],
+                1e-12,
+            )?;
             let (w, amp) = if amp >= curve[i] {
                 (w, amp)
             } else {

@@ -504,7 +504,8 @@ impl UnbalanceSolver {
         let mut f = |s: f64| self.major_at(s, point, &mut work);
         let mut out = Vec::new();
         for i in super::sweep::peaks(&curve) {
-            let (speed, amplitude) = golden_max(&mut f, speeds[i - 1], speeds[i + 1])?;
+            let (speed, amplitude) =
+                crate::math::golden_section_max(&mut f, speeds[i - 1], speeds[i + 1], 1e-10)?;
             let (speed, amplitude) = if amplitude >= curve[i] {
                 (speed, amplitude)
             } else {
@@ -630,31 +631,6 @@ impl UnbalanceWork {
             buf: MemBuffer::new(req),
         }
     }
-}
-
-/// Golden-section search for the maximum of `f` on `[a, b]`, to 1e-10 relative in speed (the
-/// maximum's value is flat there to ~1e-20 relative: far below what any figure needs).
-fn golden_max(f: &mut impl FnMut(f64) -> Result<f64>, a: f64, b: f64) -> Result<(f64, f64)> {
-    let g = (5.0_f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (a, b);
-    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    while (b - a) > 1e-10 * b.abs().max(1e-300) {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c)?;
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d)?;
-        }
-    }
-    Ok(if fc > fd { (c, fc) } else { (d, fd) })
 }
 
 #[derive(Clone, Copy, PartialEq)]

@@ -68,3 +68,19 @@ pub(crate) fn describe_frequency(ratio: Option<f64>, hz: Option<f64>, rpm: Optio
         _ => "no frequency".into(),
     }
 }
+
+/// `excitations[index]` moved to frequency `omega` (rad/s) by
+/// [`whirl_core::Excitation::with_frequency`] and validated as a rebuild validates it: `None`
+/// when the excitation does not exist or has no frequency to move. The base-motion models'
+/// `set_excitation_frequency` (rigid rotor, FE rotor) share it.
+pub(crate) fn moved_excitation(
+    excitations: &[Box<dyn whirl_core::Excitation>],
+    index: usize,
+    omega: f64,
+) -> whirl_core::Result<Option<Box<dyn whirl_core::Excitation>>> {
+    let Some(e) = excitations.get(index).and_then(|e| e.with_frequency(omega)) else {
+        return Ok(None);
+    };
+    e.validate(&whirl_core::excitation_field(index))?;
+    Ok(Some(e))
+}

@@ -593,14 +593,9 @@ impl BaseMotionTerms {
     /// Moves attached excitation `index` to frequency `omega` (rad/s) in place
     /// ([`whirl_core::Model::set_excitation_frequency`]): `Ok(false)` when it cannot.
     pub fn set_excitation_frequency(&mut self, index: usize, omega: f64) -> Result<bool> {
-        let Some(e) = self
-            .excitations
-            .get(index)
-            .and_then(|e| e.with_frequency(omega))
-        else {
+        let Some(e) = crate::excitation::moved_excitation(&self.excitations, index, omega)? else {
             return Ok(false);
         };
-        e.validate(&excitation_field(index))?;
         self.excitations[index] = e;
         self.has_rotation = self.base_rotates();
         Ok(true)
