@@ -26,6 +26,9 @@
 //! - `whirl` (no arguments): reproduce the paper's Tables 2 and 3, print them beside the printed
 //!   values, write them (and the Campbell diagram) to `./whirl-out`.
 //! - `whirl run CONFIG.toml [--out DIR]`: run every analysis of a config.
+//! - `whirl run CONFIG.toml --report`: the same, and `report.html` (one self-contained HTML
+//!   report of the run, [`crate::report`]) with the other files.
+//! - `whirl report OUT_DIR [--output FILE]`: the HTML report of a finished run.
 //! - `whirl check CONFIG.toml`: parse and validate a config without running it.
 //! - `whirl crosscheck CONFIG.toml [--out DIR]`: only the rapier cross-check of a config's model.
 //! - `whirl plugins [--markdown]`: list every plugin type and its fields.
@@ -83,6 +86,19 @@ enum Command {
         /// offers it (unbalance_response: columns `..._pkpk_m`).
         #[arg(long)]
         peak_to_peak: bool,
+        /// Also write report.html, one self-contained HTML report of the run (docs/report.md),
+        /// committed with the other files.
+        #[arg(long)]
+        report: bool,
+    },
+    /// Write the HTML report of the run in OUT_DIR (its summary.json and plots) to
+    /// OUT_DIR/report.html: one self-contained file (docs/report.md).
+    Report {
+        /// An output directory of `whirl run`.
+        out_dir: PathBuf,
+        /// Write the report here instead (its links to the run's files are relative to it).
+        #[arg(long, value_name = "FILE")]
+        output: Option<PathBuf>,
     },
     /// Parse and validate CONFIG (model, excitations, every analysis) without running it.
     Check {
@@ -146,6 +162,7 @@ pub fn main() -> ExitCode {
             no_plots,
             allow_incomplete,
             peak_to_peak,
+            report,
         }) => run(
             &config,
             &out,
@@ -153,6 +170,7 @@ pub fn main() -> ExitCode {
                 peak_to_peak,
                 ..context(!no_plots)
             },
+            report,
         )
         .map(|report| {
             for l in &report.incomplete {
@@ -167,6 +185,10 @@ pub fn main() -> ExitCode {
                 }
             }
         }),
+        Some(Command::Report { out_dir, output }) => {
+            crate::report::report_dir(&out_dir, output.as_deref())
+                .map(|p| println!("wrote {}", p.display()))
+        }
         Some(Command::Check { config }) => {
             crate::run::check_file(&config, &budget).map(|l| println!("{l}"))
         }
@@ -204,8 +226,13 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn run(config: &Path, out: &Path, ctx: &Context) -> whirl_core::Result<crate::RunReport> {
-    let report = crate::run_file(config, out, ctx)?;
+fn run(
+    config: &Path,
+    out: &Path,
+    ctx: &Context,
+    html_report: bool,
+) -> whirl_core::Result<crate::RunReport> {
+    let report = crate::run::run_file_with(config, out, ctx, html_report)?;
     print_report(&report, out);
     Ok(report)
 }

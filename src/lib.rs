@@ -26,6 +26,7 @@ pub mod output;
 pub mod plot;
 pub mod plugins;
 pub mod progress;
+pub mod report;
 pub mod reproduce;
 pub mod run;
 

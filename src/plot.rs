@@ -316,12 +316,52 @@ const OUTSIDE_LEGEND_WIDTH: u32 = 150;
 pub fn render_svg(figure: &Figure) -> Result<String> {
     register_font();
     let mut s = String::new();
+    let axes;
     {
         let root = SVGBackend::with_string(&mut s, figure.size()).into_drawing_area();
-        draw_figure(&root, figure, false)?;
+        axes = draw_figure(&root, figure, false)?;
         root.present().map_err(plot_error)?;
     }
-    Ok(s)
+    Ok(with_axes(s, &axes))
+}
+
+/// Where a panel's data went in the picture: its plotting area in pixels and the data ranges
+/// mapped onto it, so that a reader of the SVG (the HTML report's hover readout,
+/// src/report.rs) can turn a pixel back into data (`x = x0 + (px - left) / (right - left) *
+/// (x1 - x0)`, in log10 on a log axis; y from the bottom).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PanelAxes {
+    /// Plotting area, pixels: `[left, top, right, bottom]`.
+    pub px: [i32; 4],
+    /// Data x range `[x0, x1]` from left to right.
+    pub x: [f64; 2],
+    /// Data y range `[y0, y1]` from bottom to top.
+    pub y: [f64; 2],
+    pub log_x: bool,
+    pub log_y: bool,
+    pub x_label: String,
+    pub y_label: String,
+}
+
+/// The name of the root `<svg>` attribute that holds the panels' [`PanelAxes`] as JSON.
+pub const AXES_ATTRIBUTE: &str = "data-whirl-axes";
+
+/// `svg` with its panels' axes in the root element's [`AXES_ATTRIBUTE`] (JSON, XML-escaped).
+fn with_axes(svg: String, axes: &[PanelAxes]) -> String {
+    let Some(at) = svg.find("<svg ").map(|i| i + 5) else {
+        return svg;
+    };
+    let json = serde_json::to_string(axes).unwrap_or_else(|_| "[]".into());
+    let escaped = json
+        .replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
+    format!(
+        "{}{AXES_ATTRIBUTE}=\"{escaped}\" {}",
+        &svg[..at],
+        &svg[at..]
+    )
 }
 
 /// The figure as PNG bytes.
@@ -354,7 +394,7 @@ fn draw_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     figure: &Figure,
     raster: bool,
-) -> Result<()> {
+) -> Result<Vec<PanelAxes>> {
     root.fill(&WHITE).map_err(plot_error)?;
     let area = match &figure.title {
         Some(t) => root
@@ -363,10 +403,11 @@ fn draw_figure<DB: DrawingBackend>(
         None => root.clone(),
     };
     let cells = area.split_evenly((figure.rows.max(1), figure.cols.max(1)));
+    let mut axes = Vec::with_capacity(figure.panels.len());
     for (panel, cell) in figure.panels.iter().zip(cells.iter()) {
-        draw_panel(cell, panel, raster)?;
+        axes.push(draw_panel(cell, panel, raster)?);
     }
-    Ok(())
+    Ok(axes)
 }
 
 /// Data bounds of a panel's series (finite points; y > 0 for a log axis).
@@ -442,7 +483,7 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
     raster: bool,
-) -> Result<()> {
+) -> Result<PanelAxes> {
     let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(panel);
     if let Some(r) = panel.x_range {
         (x0, x1) = r;
@@ -472,7 +513,7 @@ fn draw_panel<DB: DrawingBackend>(
         builder.margin_right(OUTSIDE_LEGEND_WIDTH + margin);
     }
     let yr = (y0, y1);
-    let entries = match (panel.log_x, panel.log_y) {
+    let (entries, (pxr, pyr)) = match (panel.log_x, panel.log_y) {
         (false, true) => {
             let chart = builder
                 .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
@@ -501,7 +542,15 @@ fn draw_panel<DB: DrawingBackend>(
     if panel.legend == Legend::Outside && !entries.is_empty() {
         draw_outside_legend(area, &entries, margin)?;
     }
-    Ok(())
+    Ok(PanelAxes {
+        px: [pxr.start, pyr.start, pxr.end, pyr.end],
+        x: [x0, x1],
+        y: [y0, y1],
+        log_x: panel.log_x,
+        log_y: panel.log_y,
+        x_label: panel.x_label.clone(),
+        y_label: panel.y_label.clone(),
+    })
 }
 
 /// One legend line: its sample glyph and text.
@@ -549,7 +598,7 @@ fn fill_chart<'a, DB, X, Y>(
     panel: &Panel,
     raster: bool,
     y_range: (f64, f64),
-) -> Result<Vec<LegendEntry>>
+) -> Result<(Vec<LegendEntry>, PixelRange)>
 where
     DB: DrawingBackend + 'a,
     X: plotters::coord::ranged1d::Ranged<ValueType = f64>
@@ -557,6 +606,7 @@ where
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>
         + plotters::coord::ranged1d::ValueFormatter<f64>,
 {
+    let pixels = chart.plotting_area().get_pixel_range();
     chart
         .configure_mesh()
         .x_labels(if panel.log_x { 6 } else { 10 })
@@ -750,8 +800,11 @@ where
             .draw()
             .map_err(plot_error)?;
     }
-    Ok(entries)
+    Ok((entries, pixels))
 }
+
+/// A plotting area's pixel columns and rows.
+type PixelRange = (std::ops::Range<i32>, std::ops::Range<i32>);
 
 /// A polyline drawn in backend pixels: consecutive points in the same pixel column are
 /// reduced to their first, lowest, highest and last (peaks survive, files stay small); on a

@@ -110,6 +110,7 @@ fn in_analysis(i: usize, name: &str, e: Error) -> Error {
 
 /// Runs every analysis of `config` in memory; `source` names the config in `summary.json`.
 pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunReport> {
+    let started = std::time::SystemTime::now();
     let model = config.build_within(&ctx.budget)?;
     let mut report = RunReport::default();
     let mut entries = Map::new();
@@ -164,6 +165,7 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
     }
     let summary = json!({
         "whirl_version": env!("CARGO_PKG_VERSION"),
+        "started_utc": utc_iso8601(started),
         "config": source,
         "model": config.model.describe(),
         "model_config": model_config_json(config)?,
@@ -207,12 +209,89 @@ fn parameters_json(model: &dyn whirl_core::Model) -> Result<Value> {
 /// Writes the report's files into `out_dir`, all or nothing, after adding the list of every
 /// file to `summary.json` (its `files`).
 pub fn write(report: &mut RunReport, out_dir: &Path) -> Result<()> {
-    let names: Vec<String> = report
-        .files
-        .iter()
-        .map(|f| f.name.clone())
-        .filter(|n| n != crate::output::SUMMARY)
-        .collect();
+    add_file_list(report)?;
+    report.written = crate::output::write_all(out_dir, &report.files)?;
+    Ok(())
+}
+
+/// `time` as `YYYY-MM-DDTHH:MM:SSZ` (UTC; the civil date from the day count as in Hinnant,
+/// "chrono-Compatible Low-Level Date Algorithms", `civil_from_days`).
+pub fn utc_iso8601(time: std::time::SystemTime) -> String {
+    let secs = time
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs()) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
+}
+
+/// Reads the config at `path`, runs it and writes the outputs into `out_dir`.
+pub fn run_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<RunReport> {
+    run_file_with(path, out_dir, ctx, false)
+}
+
+/// [`run_file`], and with `html_report` the HTML report of the run ([`crate::report`]) among
+/// its files: `report.html`, declared in `summary.json` and committed with the rest.
+/// `summary.json` holds the config's text (`config_text`) either way.
+pub fn run_file_with(
+    path: &Path,
+    out_dir: &Path,
+    ctx: &Context,
+    html_report: bool,
+) -> Result<RunReport> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: shown.clone(),
+        message: format!(
+            "cannot read the config file: {}",
+            crate::config::io_reason(&e)
+        ),
+    })?;
+    let config = Config::parse(&text, &shown)?;
+    let mut report = run_config(&config, &shown, ctx)?;
+    edit_summary(&mut report, |m| {
+        m.insert("config_text".into(), json!(text));
+    })?;
+    if html_report {
+        report.files.push(OutputFile {
+            name: crate::report::REPORT.into(),
+            bytes: Vec::new(),
+        });
+        add_file_list(&mut report)?;
+        let summary = report
+            .files
+            .iter()
+            .find(|f| f.name == crate::output::SUMMARY)
+            .and_then(|f| serde_json::from_slice::<Value>(&f.bytes).ok())
+            .unwrap_or(Value::Null);
+        let html = crate::report::render(&summary, &crate::report::Memory(&report.files), "");
+        if let Some(f) = report
+            .files
+            .iter_mut()
+            .find(|f| f.name == crate::report::REPORT)
+        {
+            f.bytes = html.into_bytes();
+        }
+    }
+    write(&mut report, out_dir)?;
+    Ok(report)
+}
+
+/// Applies `edit` to the top-level object of the report's `summary.json`.
+fn edit_summary(report: &mut RunReport, edit: impl FnOnce(&mut Map<String, Value>)) -> Result<()> {
     if let Some(f) = report
         .files
         .iter_mut()
@@ -221,22 +300,26 @@ pub fn write(report: &mut RunReport, out_dir: &Path) -> Result<()> {
         let mut v: Value = serde_json::from_slice(&f.bytes)
             .map_err(|e| Error::numerical(crate::output::SUMMARY, e.to_string()))?;
         if let Some(m) = v.as_object_mut() {
-            m.insert("files".into(), json!(names));
+            edit(m);
         }
         let text = serde_json::to_string_pretty(&v)
             .map_err(|e| Error::numerical(crate::output::SUMMARY, e.to_string()))?;
         f.bytes = (text + "\n").into_bytes();
     }
-    report.written = crate::output::write_all(out_dir, &report.files)?;
     Ok(())
 }
 
-/// Reads the config at `path`, runs it and writes the outputs into `out_dir`.
-pub fn run_file(path: &Path, out_dir: &Path, ctx: &Context) -> Result<RunReport> {
-    let config = Config::read(path)?;
-    let mut report = run_config(&config, &path.display().to_string(), ctx)?;
-    write(&mut report, out_dir)?;
-    Ok(report)
+/// Adds the list of every file of the report but `summary.json` to it (its `files`).
+fn add_file_list(report: &mut RunReport) -> Result<()> {
+    let names: Vec<String> = report
+        .files
+        .iter()
+        .map(|f| f.name.clone())
+        .filter(|n| n != crate::output::SUMMARY)
+        .collect();
+    edit_summary(report, |m| {
+        m.insert("files".into(), json!(names));
+    })
 }
 
 /// Parses and validates the config at `path` (model, excitations, every analysis) without
@@ -354,6 +437,15 @@ mod tests {
             ("h.svg", "<svg>NaN</svg>"),
         ]);
         check_output(0, &a, &ok, &PLOTS).unwrap();
+    }
+
+    #[test]
+    fn utc_dates_are_civil() {
+        let at = |s: u64| utc_iso8601(std::time::UNIX_EPOCH + std::time::Duration::from_secs(s));
+        assert_eq!(at(0), "1970-01-01T00:00:00Z");
+        // 2000-02-29 (a leap day of a century leap year) and 2026-12-22 10:35:07.
+        assert_eq!(at(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(at(1_797_935_707), "2026-12-22T10:35:07Z");
     }
 
     #[test]
