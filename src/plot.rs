@@ -1011,6 +1011,54 @@ mod tests {
     }
 
     #[test]
+    fn svg_records_where_each_panel_maps_its_data() {
+        let mut fig = figure();
+        fig.panels[0].x_range = Some((0.0, 2.0));
+        fig.panels[0].y_range = Some((-1.0, 3.0));
+        let svg = render_svg(&fig).unwrap();
+        let at = svg.find(AXES_ATTRIBUTE).expect("axes attribute") + AXES_ATTRIBUTE.len() + 2;
+        let json = &svg[at..at + svg[at..].find('"').unwrap()].replace("&quot;", "\"");
+        let axes: Vec<PanelAxes> = serde_json::from_str(json).unwrap();
+        assert_eq!(axes.len(), 1);
+        let a = &axes[0];
+        assert_eq!((a.x, a.y), ([0.0, 2.0], [-1.0, 3.0]));
+        assert_eq!(
+            (a.x_label.as_str(), a.y_label.as_str()),
+            ("x (rpm)", "y (Hz)")
+        );
+        // Inside the 400 x 300 picture, left of right and top above bottom, with room for the
+        // tick labels (80 px y label area, 50 px x label area).
+        let [l, t, r, b] = a.px;
+        assert!(
+            l >= 80 && r <= 400 && t >= 12 && b <= 300 - 50 && l < r && t < b,
+            "{:?}",
+            a.px
+        );
+        // Series "a", (0, 1), (1, 2), (2, 0.5), is drawn where the axes say it is.
+        let to_px = |(x, y): (f64, f64)| {
+            (
+                l as f64 + (x - a.x[0]) / (a.x[1] - a.x[0]) * (r - l) as f64,
+                b as f64 - (y - a.y[0]) / (a.y[1] - a.y[0]) * (b - t) as f64,
+            )
+        };
+        let want: Vec<(f64, f64)> = [(0.0, 1.0), (1.0, 2.0), (2.0, 0.5)].map(to_px).to_vec();
+        let found = svg.match_indices("points=\"").any(|(k, _)| {
+            let v = &svg[k + 8..];
+            let pts: Vec<(f64, f64)> = v[..v.find('"').unwrap()]
+                .split_whitespace()
+                .filter_map(|p| p.split_once(','))
+                .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                .collect();
+            pts.len() == 3
+                && pts
+                    .iter()
+                    .zip(&want)
+                    .all(|(p, w)| (p.0 - w.0).abs() <= 1.0 && (p.1 - w.1).abs() <= 1.0)
+        });
+        assert!(found, "no polyline at {want:?} in {svg}");
+    }
+
+    #[test]
     fn png_is_a_png_with_ink() {
         let fig = figure();
         let png = render_png(&fig).unwrap();

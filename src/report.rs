@@ -342,7 +342,7 @@ pub fn render(summary: &Value, files: &dyn RunFiles, prefix: &str) -> String {
             }
         );
     }
-    h.push_str("</ol></li>\n<li><a href=\"#files\">Files</a></li>\n</ol></nav>\n<main>\n");
+    h.push_str("</ol></li>\n<li><a href=\"#files\">Files</a></li>\n</ol></nav>\n<main>\n<pre id=\"whirl-errors\" class=\"warn\" hidden></pre>\n");
     let _ = writeln!(h, "<h1>{}</h1>", escape(&title));
     run_section(&mut h, summary, analyses);
     config_section(&mut h, summary);
@@ -359,7 +359,7 @@ pub fn render(summary: &Value, files: &dyn RunFiles, prefix: &str) -> String {
         escape(env!("CARGO_PKG_VERSION")),
         escape(crate::output::SUMMARY)
     );
-    h.push_str("</main>\n<pre id=\"whirl-errors\" hidden></pre>\n<pre id=\"whirl-boxes\" hidden></pre>\n<script>");
+    h.push_str("</main>\n<pre id=\"whirl-boxes\" hidden></pre>\n<script>");
     h.push_str(INTERACTION);
     h.push_str("</script>\n</body>\n</html>\n");
     h
@@ -865,6 +865,7 @@ h4 { font-size: 15px; margin: 14px 0 4px; }
 section.analysis { background: #fff; border: 1px solid #dde1e6; border-radius: 6px; padding: 12px 16px; margin: 16px 0; }
 .type { font: 13px ui-monospace, monospace; color: #5b6570; background: #eef0f3; border-radius: 3px; padding: 1px 5px; }
 table { border-collapse: collapse; margin: 4px 0 8px; background: #fff; font-size: 14px; }
+main table { display: block; overflow-x: auto; max-width: 100%; width: max-content; } td table { display: table; }
 th, td { border: 1px solid #dde1e6; padding: 2px 7px; text-align: left; vertical-align: top; }
 th { background: #f0f2f5; font-weight: 600; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
@@ -878,6 +879,7 @@ figure.plot .frame { overflow: hidden; border: 1px solid #dde1e6; background: #f
 figure.plot svg, figure.plot img { display: block; max-width: 100%; height: auto; cursor: crosshair; touch-action: none; }
 figcaption { font-size: 13px; margin-top: 3px; } .readout { color: #44505c; font-family: ui-monospace, monospace; margin-left: 8px; }
 ul.files { columns: 2; font-size: 14px; } ul.files li { break-inside: avoid; }
+#whirl-errors { white-space: pre-wrap; border: 1px solid #a4161a; padding: 6px; }
 footer { margin-top: 30px; color: #66707a; font-size: 13px; }
 @media (max-width: 800px) { body { display: block; } nav#toc { position: static; width: auto; max-height: none; } }
 "#;
