@@ -6,7 +6,8 @@
 //!   Chromium's log (`--enable-logging=stderr`) has no console line;
 //! - every plot renders: a screenshot of the whole page at a fixed width, and inside each plot's
 //!   box (which the page's script writes into `#whirl-boxes`) at least 2 % of the pixels are
-//!   ink, neither the page's background nor the plot's white (a drawn plot has 5-15 %);
+//!   ink, neither the page's background nor the plot's white (the unbalance_response plots
+//!   have 19 % and 27 %, the blank control plot 0);
 //! - every link resolves: each `href="#x"` has an element with id `x`, each other link is a
 //!   relative path to a file that exists; no `src` but `data:`.
 //!
