@@ -230,7 +230,7 @@ fn may_be_non_finite(cell: &str) -> bool {
 }
 
 /// The cells of one CSV line as [`Csv::row`] writes them (quoted cells with `""` escapes).
-pub(crate) fn split_csv_line(line: &str) -> Vec<String> {
+pub fn split_csv_line(line: &str) -> Vec<String> {
     let mut cells = Vec::new();
     let mut cur = String::new();
     let mut quoted = false;

@@ -114,6 +114,11 @@ pub fn run_config(config: &Config, source: &str, ctx: &Context) -> Result<RunRep
     let mut report = RunReport::default();
     let mut entries = Map::new();
     for (i, a) in config.analyses.iter().enumerate() {
+        crate::progress::report(
+            &format!("analyses[{i}] (\"{}\", {})", a.name(), a.typetag_name()),
+            i as u64,
+            config.analyses.len() as u64,
+        );
         let t0 = Instant::now();
         let out = a
             .run_in(config, model.as_ref(), ctx)

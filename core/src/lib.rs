@@ -21,6 +21,7 @@
 pub mod analysis;
 pub mod bearing;
 pub mod budget;
+pub mod cancel;
 pub mod connection;
 pub mod error;
 pub mod excitation;

@@ -216,6 +216,7 @@ impl super::Analysis for FrequencyResponse {
         let mut refined: Vec<Vec<Vec<Peak>>> = Vec::with_capacity(speeds_rpm.len());
         let mut unstable = Vec::new();
         for &rpm in &speeds_rpm {
+            whirl_core::cancel::check(&self.name)?;
             let r =
                 frequency_response(model, self.excitation, &freqs, &[units::rpm_to_rad_s(rpm)])?;
             refined.push(

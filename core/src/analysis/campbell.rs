@@ -858,6 +858,7 @@ pub fn campbell(model: &dyn Model, speeds: &[f64], params: &CampbellParams) -> R
             .map_init(
                 || ModesWorkspace::new(n),
                 |ws, (((&w, sr), si), dg)| {
+                    crate::cancel::check("campbell")?;
                     let modes = ws.modes(base.at_speed(w).as_ref(), params)?;
                     let m = modes.len();
                     sr[..m * n].copy_from_slice(&ws.shape_re[..m * n]);

@@ -442,6 +442,7 @@ impl UnbalanceSolver {
             .map_init(
                 || self.work(),
                 |work, &w| {
+                    crate::cancel::check("unbalance_response")?;
                     let mut row = vec![PointResponse::default(); np];
                     self.response_into(w, work, &mut row)?;
                     let unstable = if check_stability {

@@ -325,6 +325,9 @@ pub fn integrate(
             });
         }
         steps += 1;
+        if steps % crate::cancel::CHECK_EVERY_STEPS == 0 && crate::cancel::requested() {
+            return Err(solver_error(solver.name(), stepper.time(), crate::cancel::MESSAGE));
+        }
         match stepper.step(&mut problem)? {
             Step::Rejected => continue,
             Step::Accepted { last } => {

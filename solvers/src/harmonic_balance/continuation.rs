@@ -747,6 +747,7 @@ pub fn continue_branch(
     let mut last_error = String::new();
     let mut landing = Newton::new(nd, lu);
     while branch.points.len() < params.max_points {
+        whirl_core::cancel::check("harmonic_balance continuation")?;
         // Predictor: the cubic through the previous point and this one with their tangents
         // (Hermite, in the arc length s, extrapolated to ds: an error O(ds^4) where the
         // tangent alone leaves O(ds^2)); along the tangent at the first point.
