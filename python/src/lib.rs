@@ -107,8 +107,9 @@ fn run_source(source: &Source, out: Option<&Path>, ctx: &Context) -> Result<Outc
     })
 }
 
-/// The latest progress report of the worker: `(label, done, total)` and whether it is new.
-type Shared = Arc<Mutex<(String, u64, u64, bool)>>;
+/// The progress reports of the worker not yet forwarded: `(label, done, total)`, consecutive
+/// reports of one bar coalesced into its latest (an analysis start is never dropped).
+type Shared = Arc<Mutex<Vec<(String, u64, u64)>>>;
 
 /// Runs `work` on a worker thread with the GIL released, forwarding progress to `progress`
 /// and turning Ctrl-C into a cancellation (see the module doc).
@@ -117,16 +118,17 @@ fn in_worker<T: Send + 'static>(
     progress: Option<Bound<'_, PyAny>>,
     work: impl FnOnce() -> T + Send + 'static,
 ) -> PyResult<T> {
-    let shared: Shared = Arc::new(Mutex::new((String::new(), 0, 0, false)));
+    let shared: Shared = Arc::new(Mutex::new(Vec::new()));
     let hook_state = shared.clone();
     let hook: whirl::progress::Hook = Arc::new(move |label: &str, done: u64, total: u64| {
-        if let Ok(mut s) = hook_state.lock() {
-            if s.0 != label {
-                s.0 = label.to_string();
+        if let Ok(mut q) = hook_state.lock() {
+            match q.last_mut() {
+                Some(last) if last.0 == label && !label.starts_with("analyses[") => {
+                    last.1 = done;
+                    last.2 = total;
+                }
+                _ => q.push((label.to_string(), done, total)),
             }
-            s.1 = done;
-            s.2 = total;
-            s.3 = true;
         }
     });
     let (tx, rx) = channel();
@@ -148,18 +150,15 @@ fn in_worker<T: Send + 'static>(
         .map_err(|e| {
             pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start the run thread: {e}"))
         })?;
-    let forward = |py: Python<'_>| -> PyResult<()> {
+    let forward = |_py: Python<'_>| -> PyResult<()> {
         let Some(cb) = &progress else { return Ok(()) };
-        let report = shared.lock().ok().and_then(|mut s| {
-            s.3.then(|| {
-                s.3 = false;
-                (s.0.clone(), s.1, s.2)
-            })
-        });
-        if let Some(r) = report {
+        let reports = shared
+            .lock()
+            .map(|mut q| std::mem::take(&mut *q))
+            .unwrap_or_default();
+        for r in reports {
             cb.call1(r)?;
         }
-        let _ = py;
         Ok(())
     };
     loop {

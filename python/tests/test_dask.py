@@ -26,7 +26,7 @@ def _case(base, k, e):
 
 def test_a_small_study_on_a_local_cluster_equals_one_process():
     base = whirl.load_config(EXAMPLES / "unbalance_response.toml")
-    cases = [_case(base, k, e) for k in (5e7, 1e8, 2e8, 4e8) for e in (5e-5, 1e-4)]
+    cases = [_case(base, k, e) for k in (2.5e7, 5e7, 1e8, 2e8) for e in (5e-5, 1e-4)]
     local = [whirl.run(c, progress=False) for c in cases]
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None

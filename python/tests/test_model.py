@@ -54,7 +54,7 @@ def test_time_response_returns_the_samples():
     assert t["t_s"][0] == 0.0 and t["t_s"][-1] == pytest.approx(0.2, abs=1e-12)
     assert len(t["t_s"]) == 201
     assert all(np.isfinite(v).all() for k, v in t.items() if v.dtype != object)
-    r = m.analysis("time_response", "orbit", t_end=0.2, output_step=1e-3)
+    r = m.analysis("time_response", "orbit", t_end=0.2, output_step=1e-3, solver={"type": "rk4", "step": 1e-4})
     assert "orbit" in r and r.analyses["orbit"]["type"] == "time_response"
 
 
