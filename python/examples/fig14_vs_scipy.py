@@ -14,8 +14,9 @@
 # (`# %%` cells: VS Code, Spyder, Jupytext). Needs numpy, scipy, matplotlib. It writes
 # `fig14_vs_scipy.png` and `campbell.png` into DIR (default: the working directory).
 #
-# Measured (this script, 2 cores): the largest difference of the disk's x and y over the last
-# 0.8 s (13 revolutions) is 3.6e-8 of the orbit's amplitude; the FFT peak at 3 fs is in both.
+# Measured (this script): over the last 0.8 s (13 revolutions, 8001 samples) the largest
+# difference of the disk's x and y is 1.25e-9 and 1.16e-9 of the orbit's amplitude (5.54e-5 m),
+# i.e. below 7e-14 m; the script asserts < 1e-6.
 
 # %%
 import argparse
