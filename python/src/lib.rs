@@ -35,7 +35,10 @@ enum Failure {
 
 /// The CLI's one line for `e` (`whirl: error: <this>`): whitespace collapsed as `cli::main` does.
 fn one_line(e: &Error) -> String {
-    e.to_string().split_whitespace().collect::<Vec<_>>().join(" ")
+    e.to_string()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The error of a run: field errors (`Invalid`, `NotApplicable`) are config errors wherever they
@@ -99,7 +102,11 @@ fn run_source(source: &Source, out: Option<&Path>, ctx: &Context) -> Result<Outc
         whirl::run::write(&mut report, dir).map_err(|e| Failure::Run(one_line(&e)))?;
     }
     Ok(Outcome {
-        files: report.files.into_iter().map(|f| (f.name, f.bytes)).collect(),
+        files: report
+            .files
+            .into_iter()
+            .map(|f| (f.name, f.bytes))
+            .collect(),
         lines: report.lines,
         warnings: report.warnings,
         incomplete: report.incomplete,
@@ -294,7 +301,12 @@ fn _check(
 /// `[[analyses]]` dropped) as TOML text, after checking that they parse and build.
 #[pyfunction]
 #[pyo3(signature = (kind, source, name=None))]
-fn _model_toml(py: Python<'_>, kind: &str, source: String, name: Option<String>) -> PyResult<String> {
+fn _model_toml(
+    py: Python<'_>,
+    kind: &str,
+    source: String,
+    name: Option<String>,
+) -> PyResult<String> {
     let source = Source::new(kind, source, name)?;
     py.detach(|| {
         let (text, shown) = match &source {
@@ -332,7 +344,10 @@ fn _toml_from_json(py: Python<'_>, text: &str) -> PyResult<String> {
     let value: serde_json::Value = serde_json::from_str(text)
         .map_err(|e| raise(py, Failure::Config(format!("config dict: {e}"))))?;
     if !value.is_object() {
-        return Err(raise(py, Failure::Config("config dict: must be a dict (a TOML table)".into())));
+        return Err(raise(
+            py,
+            Failure::Config("config dict: must be a dict (a TOML table)".into()),
+        ));
     }
     let table: toml::Table = toml::Table::try_from(value)
         .map_err(|e| raise(py, Failure::Config(format!("config dict: {e}"))))?;
@@ -343,12 +358,17 @@ fn _toml_from_json(py: Python<'_>, text: &str) -> PyResult<String> {
 #[pyfunction]
 fn _json_from_toml(py: Python<'_>, path: PathBuf) -> PyResult<String> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| raise(py, Failure::Config(format!("{shown}: cannot read the config file: {e}"))))?;
-    let table: toml::Table = toml::from_str(&text).map_err(|_| match Config::parse(&text, &shown) {
-        Err(e) => raise(py, Failure::Config(one_line(&e))),
-        Ok(_) => raise(py, Failure::Config(format!("{shown}: not a TOML table"))),
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        raise(
+            py,
+            Failure::Config(format!("{shown}: cannot read the config file: {e}")),
+        )
     })?;
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|_| match Config::parse(&text, &shown) {
+            Err(e) => raise(py, Failure::Config(one_line(&e))),
+            Ok(_) => raise(py, Failure::Config(format!("{shown}: not a TOML table"))),
+        })?;
     serde_json::to_string(&table).map_err(|e| raise(py, Failure::Run(format!("{shown}: {e}"))))
 }
 

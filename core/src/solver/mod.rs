@@ -326,7 +326,11 @@ pub fn integrate(
         }
         steps += 1;
         if steps % crate::cancel::CHECK_EVERY_STEPS == 0 && crate::cancel::requested() {
-            return Err(solver_error(solver.name(), stepper.time(), crate::cancel::MESSAGE));
+            return Err(solver_error(
+                solver.name(),
+                stepper.time(),
+                crate::cancel::MESSAGE,
+            ));
         }
         match stepper.step(&mut problem)? {
             Step::Rejected => continue,
