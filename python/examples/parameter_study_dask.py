@@ -18,8 +18,10 @@ first on ``--serial`` cases, then the whole study on the cluster, and both are p
     python python/examples/parameter_study_dask.py --cases 100 --workers 2
     python python/examples/parameter_study_dask.py --scheduler tcp://10.0.0.5:8786
 
-Measured on the development machine (2 cores shared with other jobs, so the speed-up is below
-what 2 idle cores give): see docs/python.md, "A parameter study on Dask".
+Measured once (``--cases 1000 --serial 100 --workers 2``) on the 2-core development machine
+under a load average of 13-20 from other jobs: single process about 9.0 cases/s, LocalCluster of
+2 processes 7.3 cases/s (0.81x): on one machine a single run already uses every core (rayon
+inside whirl), so the cluster pays only for more machines. docs/python.md says more.
 """
 
 from __future__ import annotations
