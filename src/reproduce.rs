@@ -277,6 +277,7 @@ pub fn reproduce(ctx: &Context) -> Result<Reproduction> {
             }),
             damped: false,
             modes: None,
+            operating_point: Default::default(),
         })],
     };
     let mut report = run_config(&config, "built-in: paper Table 1 rotor", ctx)?;

@@ -303,6 +303,7 @@ mod tests {
             speeds_rpm: Values::List(vec![0.0]),
             damped: true,
             modes: None,
+            operating_point: Default::default(),
         }
     }
 

@@ -363,7 +363,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "analyses[1].type",
                 "sweep",
                 "analyses",
-                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, rapier_crosscheck, time_response, unbalance_response",
+                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, rapier_crosscheck, static_equilibrium, time_response, unbalance_response",
             ),
         ),
         (
@@ -373,7 +373,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "excitations[0].type",
                 "base_random",
                 "excitations",
-                "base_harmonic, harmonic_force",
+                "base_harmonic, constant_force, harmonic_force",
             ),
         ),
         (

@@ -568,6 +568,54 @@ impl<S: StationMap> Connections<S> {
         }
     }
 
+    /// Each connection's reaction with the model at `q` (velocity 0) and speed `speed`
+    /// ([`crate::Rotor::bearing_reactions`]): its deflection `delta = B q`, its force on the
+    /// model `-(s k delta + f_nl(delta, 0))` and its tangent stiffness `s k + d f_nl / d delta`,
+    /// `s = linear_scale` on the law's linear stiffness (1 but for a model that scales it). Axes
+    /// the station lacks carry nothing.
+    pub fn reactions(
+        &self,
+        speed: f64,
+        q: &[f64],
+        linear_scale: f64,
+    ) -> Vec<crate::model::BearingReaction> {
+        self.items
+            .iter()
+            .map(|e| {
+                let axes = e.station.axes();
+                let d = e.station.deflection(q);
+                let k = e.law.coefficients(speed).k;
+                let (mut f, mut a, mut ad) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3]);
+                if e.nonlinear {
+                    e.law.nonlinear_force(&d, &[0.0; 3], &mut f);
+                    e.law.nonlinear_jacobian(&d, &[0.0; 3], &mut a, &mut ad);
+                }
+                let mut force = [0.0; 3];
+                let mut kt = [[0.0; 3]; 3];
+                for r in 0..3 {
+                    if !axes[r] {
+                        continue;
+                    }
+                    let mut fr = f[r];
+                    for c in 0..3 {
+                        if axes[c] {
+                            fr += linear_scale * k[r][c] * d[c];
+                            kt[r][c] = linear_scale * k[r][c] + a[r][c];
+                        }
+                    }
+                    // 0 - fr: no -0 for an unloaded axis.
+                    force[r] = 0.0 - fr;
+                }
+                crate::model::BearingReaction {
+                    name: e.name.clone(),
+                    deflection: d,
+                    force,
+                    tangent_stiffness: kt,
+                }
+            })
+            .collect()
+    }
+
     /// Adds the tangent stiffness at the operating point `q` (velocity 0) and speed `speed`:
     /// `sum B^T (k + d f_nl / d delta (B q, 0)) B`.
     pub fn add_tangent_stiffness(&self, speed: f64, q: &[f64], out: &mut impl DenseMut) {
@@ -699,7 +747,7 @@ impl DenseMut for VecRows<'_> {
 /// The first DOF at which the Cholesky factorization of the symmetric part of `k` meets a
 /// pivot that is not clearly positive (NaN, or `<= 1e-12` of the largest diagonal entry), or
 /// `None` when it is positive definite.
-fn first_free_dof(k: &[Vec<f64>]) -> Option<usize> {
+pub(crate) fn first_free_dof(k: &[Vec<f64>]) -> Option<usize> {
     let n = k.len();
     let mut a = vec![vec![0.0; n]; n];
     for i in 0..n {

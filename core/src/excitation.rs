@@ -173,6 +173,12 @@ pub trait ForceExcitation: Send + Sync + Debug {
     /// The force at time `t` (N) with the rotor at spin speed `speed` (rad/s). Allocates
     /// nothing: it is called at every right-hand-side evaluation.
     fn value(&self, t: f64, speed: f64) -> f64;
+    /// The force's value when it is constant in time (N), `None` otherwise (the default): a
+    /// constant force is part of the model's static load ([`crate::Model::static_load_into`])
+    /// and a 0-harmonic load.
+    fn constant(&self) -> Option<f64> {
+        None
+    }
     /// The harmonic description at rotor speed `speed`, if it is harmonic.
     fn harmonic(&self, speed: f64) -> Option<HarmonicForce> {
         let _ = speed;

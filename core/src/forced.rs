@@ -13,7 +13,7 @@
 //! excitations add their own named parameters, `excitations[i].amplitude` and the like.
 
 use crate::model::{
-    unknown_parameter, BearingStiffness, LoadList, OutputPoint, Parameter, Rotor, ShaftStation,
+    unknown_parameter, BearingReaction, BearingStiffness, LoadList, OutputPoint, Parameter, Rotor, ShaftStation,
     WhirlPair,
 };
 use crate::{excitation_field, Error, Excitation, ForceTarget, HarmonicLoad, Model, Result};
@@ -133,6 +133,14 @@ impl Forced {
         source: &str,
         out: &mut LoadList,
     ) -> Result<()> {
+        if let Some(v) = e.force().and_then(|f| f.constant()) {
+            // A constant force: a 0-harmonic load.
+            let l = out.push(source, 0, 0.0);
+            for (k, b) in row.iter().enumerate() {
+                l.fc[k] = v * b;
+            }
+            return Ok(());
+        }
         let h = e.force().and_then(|f| f.harmonic(speed)).ok_or_else(|| {
             Error::not_applicable(source, format!("{} is not harmonic", e.describe()))
         })?;
@@ -175,6 +183,22 @@ impl Model for Forced {
                 continue;
             };
             let v = f.value(t, speed);
+            for (o, b) in out.iter_mut().zip(&a.row) {
+                *o += v * b;
+            }
+        }
+    }
+    /// The model's static load plus `f_i b_i` for every constant force excitation
+    /// ([`crate::ForceExcitation::constant`]).
+    fn static_load_into(&self, out: &mut [f64]) {
+        self.inner.static_load_into(out);
+        for a in &self.applied {
+            let Some(v) = self.excitations[a.index]
+                .force()
+                .and_then(|f| f.constant())
+            else {
+                continue;
+            };
             for (o, b) in out.iter_mut().zip(&a.row) {
                 *o += v * b;
             }
@@ -334,6 +358,12 @@ impl Rotor for Forced {
         self.inner
             .rotor()
             .map(|r| r.bearing_stiffnesses())
+            .unwrap_or_default()
+    }
+    fn bearing_reactions(&self, q: &[f64]) -> Vec<BearingReaction> {
+        self.inner
+            .rotor()
+            .map(|r| r.bearing_reactions(q))
             .unwrap_or_default()
     }
     fn with_isotropic_bearings(&self, k: f64) -> Option<Box<dyn Model>> {

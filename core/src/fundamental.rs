@@ -78,6 +78,8 @@ pub fn sources_into(
     for (i, e) in model.excitations().iter().enumerate() {
         // Either kind: a base motion's harmonic description, or a force's.
         let harmonic = match e.force() {
+            // A constant force has no frequency: a 0-harmonic load.
+            Some(f) if f.constant().is_some() => Some((0.0, 0.0)),
             Some(f) => f.harmonic(model.speed()).map(|h| (h.amplitude, h.omega)),
             None => e.harmonic(model.speed()).map(|h| (h.amplitude, h.omega)),
         };

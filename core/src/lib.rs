@@ -44,7 +44,7 @@ pub use excitation::{
     HarmonicMotion,
 };
 pub use model::{
-    build_model, reported_points, require_rotor, BearingStiffness, HarmonicLoad, LoadList, Model,
+    build_model, reported_points, require_rotor, BearingReaction, BearingStiffness, HarmonicLoad, LoadList, Model,
     ModelConfig, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
 };
 pub use range::{Range, Values};

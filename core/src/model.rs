@@ -176,6 +176,13 @@ pub trait Rotor {
     fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
         Vec::new()
     }
+    /// Each bearing's force on the rotor and its tangent stiffness with the rotor at `q` (at
+    /// rest, q' = 0), in config order: the static bearing reactions at an equilibrium. Default:
+    /// none.
+    fn bearing_reactions(&self, q: &[f64]) -> Vec<BearingReaction> {
+        let _ = q;
+        Vec::new()
+    }
     /// The same rotor with every bearing replaced by an isotropic, undamped linear spring of
     /// stiffness `k` (N/m) in x and y, nothing else changed (the undamped critical speed map).
     /// `None` when the rotor cannot (the default).
@@ -193,6 +200,19 @@ pub struct BearingStiffness {
     pub k_xx: f64,
     /// N/m.
     pub k_yy: f64,
+}
+
+/// A bearing's reaction at a rotor position ([`Rotor::bearing_reactions`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BearingReaction {
+    pub name: String,
+    /// The bearing's deflection `delta = B q` (m), local x, y, z (z 0 without an axial DOF).
+    pub deflection: [f64; 3],
+    /// The force of the bearing on the rotor, `-(k delta + f_nl(delta, 0))` (N), local x, y, z:
+    /// under gravity along -y it points up (+y).
+    pub force: [f64; 3],
+    /// The tangent stiffness `k + d f_nl / d delta (delta, 0)` (N/m), local axes.
+    pub tangent_stiffness: [[f64; 3]; 3],
 }
 
 /// A station of the shaft line ([`Rotor::shaft_line`]): a node of an FE rotor.
@@ -246,6 +266,15 @@ pub trait Model: Send + Sync + Debug {
     /// excitations, which [`build_model`] adds).
     fn forcing(&self, t: f64, out: &mut [f64]) {
         let _ = t;
+        out.fill(0.0);
+    }
+
+    /// The time-invariant part of the forcing, `F_s` (length ndof, overwritten): gravity `M g`,
+    /// constant forces; what the static equilibrium `K q + f_nl(q, 0) = F_s` balances
+    /// ([`crate::analysis::static_equilibrium`]). It is also in [`Model::forcing`] (and among
+    /// the 0-harmonic loads of [`Model::harmonic_loads_into`]); unbalance and base motion are not
+    /// part of it. Default: zero.
+    fn static_load_into(&self, out: &mut [f64]) {
         out.fill(0.0);
     }
 

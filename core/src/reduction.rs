@@ -674,6 +674,13 @@ impl Model for Reduced {
         self.inner.forcing(t, &mut s.f);
         project_vector(self.basis.t.as_ref(), &s.f, out);
     }
+    /// `T^T F_s`.
+    fn static_load_into(&self, out: &mut [f64]) {
+        let mut guard = self.scratch.lock().expect("scratch lock");
+        let s = &mut *guard;
+        self.inner.static_load_into(&mut s.f);
+        project_vector(self.basis.t.as_ref(), &s.f, out);
+    }
     fn is_time_invariant(&self) -> bool {
         self.inner.is_time_invariant()
     }
@@ -854,6 +861,15 @@ impl Rotor for Reduced {
             .rotor()
             .map(|r| r.bearing_stiffnesses())
             .unwrap_or_default()
+    }
+    /// The full model's reactions at `q = T p`.
+    fn bearing_reactions(&self, p: &[f64]) -> Vec<crate::model::BearingReaction> {
+        let Some(r) = self.inner.rotor() else {
+            return Vec::new();
+        };
+        let mut q = vec![0.0; self.inner.ndof()];
+        self.expand(p, &mut q);
+        r.bearing_reactions(&q)
     }
 }
 

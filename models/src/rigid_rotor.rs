@@ -619,6 +619,14 @@ impl Model for RigidRotor {
         out[4] -= idd * a[1] - om * ipd * w[0];
     }
 
+    /// Gravity `m g` on x, y, z (spec 3): the time-invariant part of `F`.
+    fn static_load_into(&self, out: &mut [f64]) {
+        out.fill(0.0);
+        for i in 0..3 {
+            out[i] = self.mass * self.gravity[i];
+        }
+    }
+
     fn is_time_invariant(&self) -> bool {
         !(self.time_varying_terms && self.has_rotation)
     }
@@ -853,6 +861,12 @@ impl Rotor for RigidRotor {
                 }
             })
             .collect()
+    }
+
+    /// Each bearing's deflection `B_i q`, force on the rotor `-(k_i delta + f_nl,i(delta, 0))`
+    /// and tangent stiffness (spec 2).
+    fn bearing_reactions(&self, q: &[f64]) -> Vec<whirl_core::BearingReaction> {
+        self.connections.reactions(self.speed, q, 1.0)
     }
 
     /// Every bearing a linear law `k` in x and y, no damping, no cross-coupling, its axial

@@ -19,6 +19,7 @@
 //! critical speeds circled, backward crossings crossed); `<name>_stability.svg`/`.png`, the
 //! stability map (log decrement vs rpm in the same colours).
 
+use super::operating_point::{at_operating_point, OperatingPoint};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
@@ -54,6 +55,12 @@ pub struct Campbell {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-default" = "all"))]
     pub modes: Option<usize>,
+    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
+    /// forces' Jacobian there) or "static_equilibrium" (under gravity and the constant loads,
+    /// re-solved at each speed where it moves; docs/static-equilibrium.md)
+    #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]
+    #[schemars(extend("x-default" = "undeflected"))]
+    pub operating_point: OperatingPoint,
 }
 
 fn default_damped() -> bool {
@@ -284,7 +291,11 @@ impl super::Analysis for Campbell {
             damped: self.damped,
             ..Default::default()
         };
+        let at = at_operating_point(self.operating_point, model, &speeds_rpm, "operating_point")?;
+        let built = model;
+        let model = at.model.as_ref();
         let mut c = campbell(model, &speeds, &params)?;
+        c.notes.extend(at.note());
         if let Some(m) = self.modes {
             for row in &mut c.tracked {
                 row.truncate(m);
@@ -382,6 +393,9 @@ impl super::Analysis for Campbell {
             })
             .collect();
         out.summary.insert("damped".into(), json!(self.damped));
+        if let Some(v) = at.summary(built) {
+            out.summary.insert("static_equilibrium".into(), v);
+        }
         out.summary.insert(
             "tracking".into(),
             json!("modes matched speed to speed by the MAC of their eigenvectors"),

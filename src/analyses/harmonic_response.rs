@@ -23,6 +23,7 @@
 //! `<name>.svg`/`.png` (the orbits).
 
 use super::campbell::{instability_warning, unstable_json};
+use super::operating_point::{at_operating_point, OperatingPoint};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
@@ -48,7 +49,12 @@ pub struct HarmonicResponse {
     /// when the harmonics have no common period: the sampled window, in periods of the slowest one
     /// (>= 1)
     #[serde(default = "default_window")]
-    pub window_periods: f64,
+    pub window_periods: f64,    /// the state a nonlinear model is linearised about: "undeflected" (the model as built: a
+    /// nonlinear one is refused) or "static_equilibrium" (the response of small motions
+    /// about the equilibrium under gravity and the constant loads; docs/static-equilibrium.md)
+    #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]
+    #[schemars(extend("x-default" = "undeflected"))]
+    pub operating_point: OperatingPoint,
 }
 
 fn default_samples() -> usize {
@@ -223,10 +229,10 @@ impl super::Analysis for HarmonicResponse {
                 format!("must be a finite number >= 1, got {}", self.window_periods),
             ));
         }
-        if !model.is_linear() {
+        if !model.is_linear() && self.operating_point == OperatingPoint::Undeflected {
             return Err(Error::not_applicable(
                 format!("{field} (harmonic_response)"),
-                "the model has nonlinear forces (e.g. cubic bearings); the linear steady state does not apply",
+                "the model has nonlinear forces (e.g. cubic bearings); the linear steady state does not apply (operating_point = \"static_equilibrium\" gives the one of small motions about the static equilibrium)",
             ));
         }
         Ok(())
@@ -245,6 +251,9 @@ impl super::Analysis for HarmonicResponse {
     }
 
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
+        let at = at_operating_point(self.operating_point, model, &[], "operating_point")?;
+        let built = model;
+        let model = at.model.as_ref();
         let ss = steady_state(model)?;
         let points = whirl_core::reported_points(model);
         let dofs = model.dof_names().to_vec();
@@ -350,6 +359,10 @@ impl super::Analysis for HarmonicResponse {
             notes: ss.notes.clone(),
             ..Default::default()
         };
+        out.notes.extend(at.note());
+        if let Some(v) = at.summary(built) {
+            out.summary.insert("static_equilibrium".into(), v);
+        }
         // The steady state of an unstable system is a particular solution only.
         out.summary
             .insert("unstable".into(), json!(unstable_json(&ss.unstable)));

@@ -13,7 +13,9 @@ pub mod frequency_response;
 pub mod harmonic_balance;
 pub mod harmonic_response;
 pub mod mode_shapes;
+pub mod operating_point;
 pub mod rapier_crosscheck;
+pub mod static_equilibrium;
 pub mod time_response;
 pub mod unbalance_response;
 
@@ -24,6 +26,7 @@ pub use harmonic_balance::HarmonicBalance;
 pub use harmonic_response::HarmonicResponse;
 pub use mode_shapes::ModeShapes;
 pub use rapier_crosscheck::RapierCrosscheck;
+pub use static_equilibrium::StaticEquilibrium;
 pub use time_response::TimeResponse;
 pub use unbalance_response::UnbalanceResponse;
 

@@ -18,6 +18,7 @@
 //! planes x-z and y-z along the shaft (real parts at phase 0, moduli as envelopes) for a model
 //! with a shaft line, the points' orbits otherwise.
 
+use super::operating_point::{at_operating_point, OperatingPoint};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
@@ -46,7 +47,12 @@ pub struct ModeShapes {
     pub modes: usize,
     /// keep the damping (damped modes, complex shapes); false gives the undamped ones
     #[serde(default = "default_damped")]
-    pub damped: bool,
+    pub damped: bool,    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
+    /// forces' Jacobian there) or "static_equilibrium" (under gravity and the constant loads,
+    /// re-solved at each speed where it moves; docs/static-equilibrium.md)
+    #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]
+    #[schemars(extend("x-default" = "undeflected"))]
+    pub operating_point: OperatingPoint,
 }
 
 fn default_modes() -> usize {
@@ -219,6 +225,9 @@ impl super::Analysis for ModeShapes {
             damped: self.damped,
             ..Default::default()
         };
+        let at = at_operating_point(self.operating_point, model, &speeds_rpm, "operating_point")?;
+        let built = model;
+        let model = at.model.as_ref();
         let base = if model.is_time_invariant() {
             model.clone_box()
         } else {
@@ -232,6 +241,10 @@ impl super::Analysis for ModeShapes {
         if !model.is_linear() {
             out.notes
                 .push("nonlinear forces linearised about q = 0".into());
+        }
+        out.notes.extend(at.note());
+        if let Some(v) = at.summary(built) {
+            out.summary.insert("static_equilibrium".into(), v);
         }
         let mut header = vec!["speed_rpm", "mode", "frequency_hz", "zeta", "log_dec"];
         if has_whirl {

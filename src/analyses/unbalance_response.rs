@@ -15,6 +15,7 @@
 //! margins and the verdict in `summary.json` with the phase convention.
 
 use super::campbell::{instability_warning, unstable_json};
+use super::operating_point::{at_operating_point, OperatingPoint};
 use super::{AnalysisOutput, Context};
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
@@ -55,7 +56,12 @@ pub struct UnbalanceResponse {
     /// report amplitudes peak to peak (twice zero-to-peak), columns `..._pkpk_m`; the
     /// `--peak-to-peak` flag of `whirl run` does the same
     #[serde(default)]
-    pub peak_to_peak: bool,
+    pub peak_to_peak: bool,    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
+    /// forces' Jacobian there) or "static_equilibrium" (under gravity and the constant loads,
+    /// re-solved at each speed where it moves; docs/static-equilibrium.md)
+    #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]
+    #[schemars(extend("x-default" = "undeflected"))]
+    pub operating_point: OperatingPoint,
 }
 
 whirl_core::register_plugin!(Analysis, "unbalance_response", UnbalanceResponse);
@@ -149,6 +155,9 @@ impl super::Analysis for UnbalanceResponse {
 
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
         let (speeds_rpm, range) = self.check(&self.name, model)?;
+        let at = at_operating_point(self.operating_point, model, &speeds_rpm, "operating_point")?;
+        let built = model;
+        let model = at.model.as_ref();
         let solver = UnbalanceSolver::new(model)?;
         let speeds: Vec<f64> = speeds_rpm.iter().map(|&r| units::rpm_to_rad_s(r)).collect();
         let r = solver.sweep(&speeds)?;
@@ -168,6 +177,10 @@ impl super::Analysis for UnbalanceResponse {
             notes: r.notes.clone(),
             ..Default::default()
         };
+        out.notes.extend(at.note());
+        if let Some(v) = at.summary(built) {
+            out.summary.insert("static_equilibrium".into(), v);
+        }
         out.file(
             format!("{}.csv", self.name),
             csv(&speeds_rpm, &r, scale, unit),

@@ -7,6 +7,8 @@
 //! - [`harmonic`]: steady-state response to harmonic loads, one complex solve per frequency
 //!   (Eq. 46-47), superposed.
 //! - [`sweep`]: frequency-response sweeps `A_max / X0` of every orbit point (Figs. 7-9).
+//! - [`static_equilibrium`]: the static equilibrium under gravity and constant loads (Newton
+//!   with load continuation) and the linear model about it ([`static_equilibrium::Linearised`]).
 //! - [`unbalance`]: unbalance response against speed (Bode, polar) and the API 684 figures of its
 //!   peaks (critical speed, amplification factor, separation margins).
 //!
@@ -19,6 +21,7 @@ pub mod chain_rotor;
 pub mod critical_map;
 pub mod harmonic;
 pub mod small_eigen;
+pub mod static_equilibrium;
 pub mod sweep;
 pub mod unbalance;
 

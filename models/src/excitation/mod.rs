@@ -2,9 +2,11 @@
 //! named DOFs or output points.
 
 pub mod base_harmonic;
+pub mod constant_force;
 pub mod harmonic_force;
 
 pub use base_harmonic::BaseHarmonic;
+pub use constant_force::ConstantForceConfig;
 pub use harmonic_force::HarmonicForceConfig;
 
 /// The frequency fields every harmonic excitation has (`frequency_ratio`, `frequency_hz`,

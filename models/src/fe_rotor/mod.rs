@@ -953,6 +953,15 @@ impl Model for FeRotor {
         }
     }
 
+    /// Gravity `M g` (the consistent load of the shaft's distributed weight, the disks' and
+    /// point masses' weights): the time-invariant part of `F`.
+    fn static_load_into(&self, out: &mut [f64]) {
+        match &self.gravity_load {
+            Some(g) => out.copy_from_slice(g),
+            None => out.fill(0.0),
+        }
+    }
+
     fn is_linear(&self) -> bool {
         !self.nonlinear
     }
@@ -1200,6 +1209,12 @@ impl Rotor for FeRotor {
                 }
             })
             .collect()
+    }
+
+    /// Each bearing's deflection, force on the rotor and tangent stiffness at `q`, its linear
+    /// stiffness times `bearing_stiffness_scale` as in K.
+    fn bearing_reactions(&self, q: &[f64]) -> Vec<whirl_core::BearingReaction> {
+        self.connections.reactions(self.speed, q, self.bearing_scale)
     }
 
     /// Every bearing replaced by `k` in x and y (no damping, no axial stiffness unless the
