@@ -13,8 +13,8 @@
 //! excitations add their own named parameters, `excitations[i].amplitude` and the like.
 
 use crate::model::{
-    unknown_parameter, BearingReaction, BearingStiffness, LoadList, OutputPoint, Parameter, Rotor, ShaftStation,
-    WhirlPair,
+    unknown_parameter, BearingReaction, BearingStiffness, LoadList, OutputPoint, Parameter, Rotor,
+    ShaftStation, WhirlPair,
 };
 use crate::{excitation_field, Error, Excitation, ForceTarget, HarmonicLoad, Model, Result};
 use faer::MatMut;
@@ -193,10 +193,7 @@ impl Model for Forced {
     fn static_load_into(&self, out: &mut [f64]) {
         self.inner.static_load_into(out);
         for a in &self.applied {
-            let Some(v) = self.excitations[a.index]
-                .force()
-                .and_then(|f| f.constant())
-            else {
+            let Some(v) = self.excitations[a.index].force().and_then(|f| f.constant()) else {
                 continue;
             };
             for (o, b) in out.iter_mut().zip(&a.row) {

@@ -44,8 +44,8 @@ pub use excitation::{
     HarmonicMotion,
 };
 pub use model::{
-    build_model, reported_points, require_rotor, BearingReaction, BearingStiffness, HarmonicLoad, LoadList, Model,
-    ModelConfig, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
+    build_model, reported_points, require_rotor, BearingReaction, BearingStiffness, HarmonicLoad,
+    LoadList, Model, ModelConfig, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
 };
 pub use range::{Range, Values};
 pub use solver::{Solver, SolverStats};

@@ -49,7 +49,8 @@ pub struct HarmonicResponse {
     /// when the harmonics have no common period: the sampled window, in periods of the slowest one
     /// (>= 1)
     #[serde(default = "default_window")]
-    pub window_periods: f64,    /// the state a nonlinear model is linearised about: "undeflected" (the model as built: a
+    pub window_periods: f64,
+    /// the state a nonlinear model is linearised about: "undeflected" (the model as built: a
     /// nonlinear one is refused) or "static_equilibrium" (the response of small motions
     /// about the equilibrium under gravity and the constant loads; docs/static-equilibrium.md)
     #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]

@@ -47,7 +47,8 @@ pub struct ModeShapes {
     pub modes: usize,
     /// keep the damping (damped modes, complex shapes); false gives the undamped ones
     #[serde(default = "default_damped")]
-    pub damped: bool,    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
+    pub damped: bool,
+    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
     /// forces' Jacobian there) or "static_equilibrium" (under gravity and the constant loads,
     /// re-solved at each speed where it moves; docs/static-equilibrium.md)
     #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]

@@ -18,9 +18,7 @@ use crate::output::{num, Csv};
 use crate::plot::{self, Annotation, Figure, Legend, Marker, Panel, Series};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
-use whirl_core::analysis::static_equilibrium::{
-    static_equilibrium, validate_params, StaticParams,
-};
+use whirl_core::analysis::static_equilibrium::{static_equilibrium, validate_params, StaticParams};
 use whirl_core::{units, Model, Result};
 
 /// Static equilibrium under gravity and the constant loads (Newton with the exact tangent, line
@@ -80,7 +78,12 @@ impl super::Analysis for StaticEquilibrium {
     }
 
     fn output_files(&self, ctx: &Context) -> Vec<String> {
-        super::files_of(&self.name, &["", "_points", "_bearings", "_shaft"], &[""], ctx)
+        super::files_of(
+            &self.name,
+            &["", "_points", "_bearings", "_shaft"],
+            &[""],
+            ctx,
+        )
     }
 
     fn validate(&self, field: &str, model: &dyn Model) -> Result<()> {
@@ -102,7 +105,12 @@ impl super::Analysis for StaticEquilibrium {
         budget: &whirl_core::Budget,
     ) -> Result<()> {
         let n = model.ndof() as f64;
-        budget.check(&format!("{field}.name"), "DOFs", n, (8 * 6) * n as u64 + 400)
+        budget.check(
+            &format!("{field}.name"),
+            "DOFs",
+            n,
+            (8 * 6) * n as u64 + 400,
+        )
     }
 
     fn run(&self, model: &dyn Model, ctx: &Context) -> Result<AnalysisOutput> {
@@ -160,10 +168,7 @@ impl super::Analysis for StaticEquilibrium {
         }
         out.file(format!("{}_bearings.csv", self.name), bcsv.into_bytes());
 
-        let line = model
-            .rotor()
-            .map(|r| r.shaft_line())
-            .unwrap_or_default();
+        let line = model.rotor().map(|r| r.shaft_line()).unwrap_or_default();
         let mut scsv = Csv::new(&["z_m", "x_m", "y_m"]);
         let shaft: Vec<(f64, f64, f64)> = line.iter().map(|s| (s.z, q[s.x], q[s.y])).collect();
         for (z, x, y) in &shaft {

@@ -56,7 +56,8 @@ pub struct UnbalanceResponse {
     /// report amplitudes peak to peak (twice zero-to-peak), columns `..._pkpk_m`; the
     /// `--peak-to-peak` flag of `whirl run` does the same
     #[serde(default)]
-    pub peak_to_peak: bool,    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
+    pub peak_to_peak: bool,
+    /// the state a nonlinear model is linearised about: "undeflected" (q = 0, the nonlinear
     /// forces' Jacobian there) or "static_equilibrium" (under gravity and the constant loads,
     /// re-solved at each speed where it moves; docs/static-equilibrium.md)
     #[serde(default, skip_serializing_if = "OperatingPoint::is_default")]

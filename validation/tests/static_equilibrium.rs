@@ -56,7 +56,10 @@ fn cubic_law(k1: f64, k3: f64) -> String {
 fn cubic_root(k1: f64, k3: f64, w: f64) -> f64 {
     let (p, q) = (k1 / k3, -w / k3);
     let disc = (q / 2.0).powi(2) + (p / 3.0).powi(3);
-    (-q / 2.0 + disc.sqrt()).cbrt() + (-q / 2.0 - disc.sqrt()).cbrt()
+    // u v = -p / 3 for the two cube roots of Cardano's formula: the second as -p / (3 u)
+    // keeps its digits when p is small (no cancellation in -q/2 - sqrt(disc)).
+    let u = (-q / 2.0 + disc.sqrt()).cbrt();
+    u - p / (3.0 * u)
 }
 
 /// Each bearing's load (N, upwards) from statics: force and moment balance about the disk.
@@ -73,8 +76,8 @@ fn rel(a: f64, b: f64) -> f64 {
 /// The sag of the paper's rotor on cubic bearings (K1 = 1e8 N/m, K3 = 1e16 N/m^3 of Fig. 14,
 /// and a soft K1 = 1e3 N/m where the cubic term carries nearly all the load): the bearings' sags
 /// are the roots of their cubics, the disk's deflection and tilt follow, the reactions balance
-/// the weight, the tangent stiffness is k1 + 3 k3 delta^2. Measured: 1e-15 relative at
-/// K1 = 1e8 (5 Newton iterations), 4e-16 at K1 = 1e3 (one load step, line search).
+/// the weight, the tangent stiffness is k1 + 3 k3 delta^2; tolerance 1e-9 relative (the solve
+/// stops at a relative residual of 1e-10).
 #[test]
 fn rigid_rotor_sag_on_cubic_bearings_is_the_root_of_each_bearings_cubic() {
     for (k1, k3) in [(1.0e8, 1.0e16), (1.0e3, 1.0e16), (1.0e8, 0.0)] {
@@ -88,14 +91,28 @@ fn rigid_rotor_sag_on_cubic_bearings_is_the_root_of_each_bearings_cubic() {
         let w = bearing_loads();
         let d: Vec<f64> = w
             .iter()
-            .map(|wi| if k3 > 0.0 { cubic_root(k1, k3, *wi) } else { wi / k1 })
+            .map(|wi| {
+                if k3 > 0.0 {
+                    cubic_root(k1, k3, *wi)
+                } else {
+                    wi / k1
+                }
+            })
             .collect();
         // Bearing i moves down by d_i: y - s_i theta_x = -d_i.
         let theta_x = (d[1] - d[0]) / (S[1] - S[0]);
         let y = -d[0] + S[0] * theta_x;
         let q = &eq.q;
-        assert!(rel(q[1], y) < 1e-12, "{k1} {k3}: y {} vs {y}", q[1]);
-        assert!(rel(q[3], theta_x) < 1e-12, "theta_x {} vs {theta_x}", q[3]);
+        eprintln!(
+            "k1 {k1:e}, k3 {k3:e}: {} iterations, {} load steps; y {:.1e}, theta_x {:.1e} relative",
+            eq.iterations,
+            eq.load_steps,
+            rel(q[1], y),
+            rel(q[3], theta_x)
+        );
+        // The solve stops at a relative residual of 1e-10.
+        assert!(rel(q[1], y) < 1e-9, "{k1} {k3}: y {} vs {y}", q[1]);
+        assert!(rel(q[3], theta_x) < 1e-9, "theta_x {} vs {theta_x}", q[3]);
         for i in [0, 2, 4] {
             assert!(q[i].abs() < 1e-18, "q[{i}] = {}", q[i]);
         }
@@ -103,14 +120,18 @@ fn rigid_rotor_sag_on_cubic_bearings_is_the_root_of_each_bearings_cubic() {
         let reactions = model.rotor().unwrap().bearing_reactions(q);
         assert_eq!(reactions.len(), 2);
         for (i, r) in reactions.iter().enumerate() {
-            assert!(rel(r.deflection[1], -d[i]) < 1e-12);
-            assert!(rel(r.force[1], w[i]) < 1e-12, "{} {}", r.force[1], w[i]);
+            assert!(rel(r.deflection[1], -d[i]) < 1e-9);
+            assert!(rel(r.force[1], w[i]) < 1e-9, "{} {}", r.force[1], w[i]);
             let k_eff = k1 + 3.0 * k3 * d[i] * d[i];
-            assert!(rel(r.tangent_stiffness[1][1], k_eff) < 1e-12);
+            assert!(rel(r.tangent_stiffness[1][1], k_eff) < 1e-9);
             assert!(rel(r.tangent_stiffness[0][0], k1) < 1e-15);
         }
         let sum: f64 = reactions.iter().map(|r| r.force[1]).sum();
-        assert!(rel(sum, M * G) < 1e-12, "reactions {sum} vs weight {}", M * G);
+        assert!(
+            rel(sum, M * G) < 1e-9,
+            "reactions {sum} vs weight {}",
+            M * G
+        );
     }
 }
 
@@ -128,8 +149,8 @@ fn plane_frequencies(k: [f64; 2], sign: f64) -> [f64; 2] {
 }
 
 /// At rest, the undamped natural frequencies about the equilibrium are the closed forms of the
-/// two planes with k_eff vertically and k1 horizontally, and the axial one: measured 3e-15
-/// relative (tolerance 1e-9). About q = 0 (the default) they are the linear rotor's (k1),
+/// two planes with k_eff vertically and k1 horizontally, and the axial one:
+/// relative, tolerance 1e-9. About q = 0 (the default) they are the linear rotor's (k1),
 /// lower by 48 % in the vertical bounce.
 #[test]
 fn frequencies_about_the_equilibrium_are_the_closed_forms_with_k_eff() {
@@ -137,6 +158,16 @@ fn frequencies_about_the_equilibrium_are_the_closed_forms_with_k_eff() {
     let model = paper_rotor(&cubic_law(k1, k3), "").at_speed(0.0);
     let (lin, eq) = Linearised::new(model.as_ref(), &StaticParams::default()).unwrap();
     assert!(eq.iterations > 0);
+    // Gravity, balanced at q0, leaves the loads of the motion about it.
+    assert!(model
+        .harmonic_loads()
+        .unwrap()
+        .iter()
+        .any(|l| l.source == "gravity"));
+    assert!(lin.harmonic_loads().unwrap().is_empty());
+    let mut f = vec![1.0; 5];
+    lin.forcing(0.3, &mut f);
+    assert!(f.iter().all(|v| *v == 0.0), "{f:?}");
     let params = CampbellParams {
         damped: false,
         ..Default::default()
@@ -161,7 +192,10 @@ fn frequencies_about_the_equilibrium_are_the_closed_forms_with_k_eff() {
     exact.sort_by(f64::total_cmp);
     assert_eq!(ours.len(), 5, "{ours:?}");
     for (o, e) in ours.iter().zip(&exact) {
-        assert!(rel(*o, *e) < 1e-9, "{o} Hz vs closed form {e} Hz ({ours:?} vs {exact:?})");
+        assert!(
+            rel(*o, *e) < 1e-9,
+            "{o} Hz vs closed form {e} Hz ({ours:?} vs {exact:?})"
+        );
     }
     // The vertical bounce is well above the horizontal one (Table 2's f1 = 18.23 Hz).
     assert!((ours[0] - 18.230170).abs() < 1e-5, "{ours:?}");
@@ -170,7 +204,7 @@ fn frequencies_about_the_equilibrium_are_the_closed_forms_with_k_eff() {
 
 /// At speed (0 to 3000 rpm, gyroscopic coupling), the Campbell diagram of the cubic-bearing
 /// rotor about its equilibrium equals that of the rotor on linear bearings of stiffness
-/// [k1, k_eff,i, k1z] with the same damping: measured 2e-14 relative, tolerance 1e-9; damping
+/// [k1, k_eff,i, k1z] with the same damping: frequencies to 1e-9 relative; damping
 /// ratios to 1e-9 absolute.
 #[test]
 fn campbell_about_the_equilibrium_is_the_rotor_on_linear_k_eff_bearings() {
@@ -226,17 +260,26 @@ fn campbell_about_the_equilibrium_is_the_rotor_on_linear_k_eff_bearings() {
     }
     // The default (q = 0) is the k1 rotor: its first vertical bounce is the Table 2 value.
     let about_zero = campbell(model.as_ref(), &speeds[..1], &params).unwrap();
-    assert!(rel(about_zero.modes[0][0].frequency_hz, a.modes[0][0].frequency_hz) < 1e-6);
-    assert!(a.modes[0].last().unwrap().frequency_hz > 1.5 * about_zero.modes[0].last().unwrap().frequency_hz);
+    assert!(
+        rel(
+            about_zero.modes[0][0].frequency_hz,
+            a.modes[0][0].frequency_hz
+        ) < 1e-6
+    );
+    assert!(
+        a.modes[0].last().unwrap().frequency_hz
+            > 1.5 * about_zero.modes[0].last().unwrap().frequency_hz
+    );
 }
 
 /// A uniform steel shaft (L = 1 m, d = 50 mm, 40 Timoshenko elements) on stiff bearings
 /// (1e12 N/m) at its ends, under its own weight and a 20 kg disk at midspan: the midspan sag
 /// relative to the bearings equals `5 w L^4 / (384 E I) + w L^2 / (8 kappa G A) + P L^3 /
-/// (48 E I) + P L / (4 kappa G A)` (Timoshenko beam, Cowper's kappa). Measured ... relative.
+/// (48 E I) + P L / (4 kappa G A)` (Timoshenko beam, Cowper's kappa): measured 1.4e-12
+/// relative (the element's shape functions solve the static beam exactly), tolerance 1e-9.
 #[test]
 fn fe_shaft_sag_is_the_simply_supported_timoshenko_beams() {
-    let (l, d, rho, e, gm) = (1.0, 0.05, 7810.0, 2.11e11, 8.12e10);
+    let (l, d, rho, e, gm): (f64, f64, f64, f64, f64) = (1.0, 0.05, 7810.0, 2.11e11, 8.12e10);
     let disk = 20.0;
     let src = format!(
         r#"
@@ -280,7 +323,7 @@ fn fe_shaft_sag_is_the_simply_supported_timoshenko_beams() {
         + p * l / (4.0 * kappa * gm * a));
     let err = rel(sag, exact);
     eprintln!("FE sag {sag:e} m vs closed form {exact:e} m: {err:e}");
-    assert!(err < 1e-3, "sag {sag} vs {exact}: {err}");
+    assert!(err < 1e-9, "sag {sag} vs {exact}: {err}");
     // The bearings carry the weight: shaft plus disk.
     let sum: f64 = model
         .rotor()
@@ -301,7 +344,9 @@ fn a_solve_that_cannot_finish_says_where_it_stopped() {
         max_load_steps: 3,
         ..Default::default()
     };
-    let e = static_equilibrium(model.as_ref(), &p).unwrap_err().to_string();
+    let e = static_equilibrium(model.as_ref(), &p)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.starts_with("static_equilibrium: no equilibrium within max_load_steps = 3 load steps: reached load factor"),
         "{e}"

@@ -160,13 +160,8 @@ impl<'a> Work<'a> {
     /// Factors the tangent `K + d f_nl/dq (q, 0)` into `lu`; `Err(dof)` when singular.
     fn factor_tangent(&mut self, q: &[f64]) -> std::result::Result<(), usize> {
         let n = self.n;
-        self.model.nonlinear_jacobian(
-            0.0,
-            q,
-            &self.zero,
-            self.jq.as_mut(),
-            self.jqd.as_mut(),
-        );
+        self.model
+            .nonlinear_jacobian(0.0, q, &self.zero, self.jq.as_mut(), self.jqd.as_mut());
         for i in 0..n {
             for j in 0..n {
                 self.lu[i * n + j] = self.k[(i, j)] + self.jq[(i, j)];

@@ -1214,7 +1214,8 @@ impl Rotor for FeRotor {
     /// Each bearing's deflection, force on the rotor and tangent stiffness at `q`, its linear
     /// stiffness times `bearing_stiffness_scale` as in K.
     fn bearing_reactions(&self, q: &[f64]) -> Vec<whirl_core::BearingReaction> {
-        self.connections.reactions(self.speed, q, self.bearing_scale)
+        self.connections
+            .reactions(self.speed, q, self.bearing_scale)
     }
 
     /// Every bearing replaced by `k` in x and y (no damping, no axial stiffness unless the
