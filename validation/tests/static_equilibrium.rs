@@ -149,9 +149,9 @@ fn plane_frequencies(k: [f64; 2], sign: f64) -> [f64; 2] {
 }
 
 /// At rest, the undamped natural frequencies about the equilibrium are the closed forms of the
-/// two planes with k_eff vertically and k1 horizontally, and the axial one:
-/// relative, tolerance 1e-9. About q = 0 (the default) they are the linear rotor's (k1),
-/// lower by 48 % in the vertical bounce.
+/// two planes with k_eff vertically and k1 horizontally, and the axial one, to 1e-9 relative;
+/// the horizontal bounce stays Table 2's 18.230170 Hz. Gravity, balanced at q0, leaves the
+/// linearised model's forcing and loads.
 #[test]
 fn frequencies_about_the_equilibrium_are_the_closed_forms_with_k_eff() {
     let (k1, k3) = (1.0e8, 1.0e16);
