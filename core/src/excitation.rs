@@ -134,6 +134,20 @@ pub struct HarmonicMotion {
     pub phase: f64,
 }
 
+/// One frequency of a stationary random base motion ([`Excitation::spectral_density`]): the
+/// base motion is a linear filter of one scalar stationary process `s(t)` (the bedrock-filtered
+/// ground acceleration of a seismic spectrum, the wave elevation of a sea state).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SpectralLine {
+    /// The one-sided PSD `G_s(w)` of the driving process at `w`, in its unit squared per rad/s,
+    /// so that its variance is `int_0^inf G_s(w) dw`.
+    pub psd: f64,
+    /// The complex base displacement per unit of the driving process, `(re, im)` per base DOF
+    /// in the order of [`BaseDof::ALL`] (m or rad per unit): for `s(t) = Re(e^{i w t})` the
+    /// base DOF `d` moves as `Re(transfer[d] e^{i w t})`. Zero for a DOF it does not drive.
+    pub transfer: [(f64, f64); 6],
+}
+
 /// Where a force excitation acts.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ForceTarget {
@@ -225,6 +239,42 @@ pub trait Excitation: Send + Sync + Debug {
     /// `value`; `None` for a name it does not have.
     fn with_parameter(&self, name: &str, value: f64) -> Option<Box<dyn Excitation>> {
         let _ = (name, value);
+        None
+    }
+    /// True when this excitation can rotate the base (the base-rotation terms `D_b`, `K_b` of
+    /// spec section 3 are then needed). Default: a harmonic motion of a rotation DOF with a
+    /// nonzero amplitude; never a force; any other base motion (not harmonic) may.
+    fn rotates_base(&self, speed: f64) -> bool {
+        if self.force().is_some() {
+            return false;
+        }
+        match self.harmonic(speed) {
+            Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
+            None => true,
+        }
+    }
+    /// For a stationary random base motion: the driving process's one-sided PSD and the base
+    /// DOFs' transfer functions at circular frequency `omega` (rad/s), [`SpectralLine`].
+    /// Allocates nothing. Default: `None` (not a random excitation).
+    fn spectral_density(&self, omega: f64) -> Option<SpectralLine> {
+        let _ = omega;
+        None
+    }
+    /// For a random excitation: the band `(w_min, w_max)` (rad/s) its sample paths contain
+    /// (and outside which its [`Excitation::spectral_density`] is zero), and the name and unit
+    /// of its driving process (`base acceleration translation_x`, `m/s^2`). Default: `None`.
+    fn spectral_band(&self) -> Option<(f64, f64, String, &'static str)> {
+        None
+    }
+    /// The seed of a random excitation's sample path; `None` for a deterministic one (the
+    /// default).
+    fn seed(&self) -> Option<u64> {
+        None
+    }
+    /// The same random excitation with another sample path, `seed`; `None` for a
+    /// deterministic one (the default). Monte Carlo analyses move it.
+    fn with_seed(&self, seed: u64) -> Option<Box<dyn Excitation>> {
+        let _ = seed;
         None
     }
     /// One line for listings and summaries.

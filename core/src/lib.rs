@@ -41,7 +41,7 @@ pub use connection::{Connection, Connections, DenseMut, RestraintWording, Statio
 pub use error::{Error, Result};
 pub use excitation::{
     excitation_field, BaseDof, BaseMotion, Excitation, ForceExcitation, ForceTarget, HarmonicForce,
-    HarmonicMotion,
+    HarmonicMotion, SpectralLine,
 };
 pub use model::{
     build_model, reported_points, require_rotor, BearingStiffness, HarmonicLoad, LoadList, Model,

@@ -377,11 +377,7 @@ impl RigidRotor {
     fn base_rotates(&self) -> bool {
         self.excitations
             .iter()
-            .filter(|e| e.force().is_none())
-            .any(|e| match e.harmonic(self.speed) {
-                Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
-                None => true,
-            })
+            .any(|e| e.rotates_base(self.speed))
     }
 
     /// K and C from the bearings at the current speed (spec 2).

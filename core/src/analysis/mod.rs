@@ -6,6 +6,8 @@
 //!   critical speed map).
 //! - [`harmonic`]: steady-state response to harmonic loads, one complex solve per frequency
 //!   (Eq. 46-47), superposed.
+//! - [`random`]: random base motion (Kanai-Tajimi, Clough-Penzien, JONSWAP), seeded sample
+//!   paths, the response PSD through the frequency response functions, sample statistics.
 //! - [`sweep`]: frequency-response sweeps `A_max / X0` of every orbit point (Figs. 7-9).
 //! - [`unbalance`]: unbalance response against speed (Bode, polar) and the API 684 figures of its
 //!   peaks (critical speed, amplification factor, separation margins).
@@ -18,6 +20,7 @@ pub mod campbell;
 pub mod chain_rotor;
 pub mod critical_map;
 pub mod harmonic;
+pub mod random;
 pub mod small_eigen;
 pub mod sweep;
 pub mod unbalance;

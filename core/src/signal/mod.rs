@@ -4,10 +4,13 @@
 //! - [`peaks`]: spectral peaks with interpolated frequencies;
 //! - [`poincare`]: Poincare sampling times (once per shaft revolution) and the verdict
 //!   periodic (k points) / quasi-periodic (points on m closed curves) / unclassified;
+//! - [`response_spectrum`]: SDOF response spectra of a base acceleration record (Nigam &
+//!   Jennings 1969);
 //! - [`Table`]: named columns, the shape of every CSV the CLI writes.
 
 pub mod peaks;
 pub mod poincare;
+pub mod response_spectrum;
 pub mod spectrum;
 
 pub use peaks::{find_peaks, Peak, PeakParams};

@@ -2,10 +2,14 @@
 //! named DOFs or output points.
 
 pub mod base_harmonic;
+pub mod base_random;
 pub mod harmonic_force;
+pub mod ship_motion;
 
 pub use base_harmonic::BaseHarmonic;
+pub use base_random::BaseRandom;
 pub use harmonic_force::HarmonicForceConfig;
+pub use ship_motion::ShipMotion;
 
 /// The frequency fields every harmonic excitation has (`frequency_ratio`, `frequency_hz`,
 /// `frequency_rpm`; exactly one given): the circular frequency at rotor speed `speed` (rad/s).

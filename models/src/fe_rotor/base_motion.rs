@@ -406,11 +406,7 @@ impl BaseMotionTerms {
     fn base_rotates(&self) -> bool {
         self.excitations
             .iter()
-            .filter(|e| e.force().is_none())
-            .any(|e| match e.harmonic(0.0) {
-                Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
-                None => true,
-            })
+            .any(|e| e.rotates_base(0.0))
     }
 
     /// True while the periodic matrices D_b(t), K_b(t) are kept and some excitation rotates
