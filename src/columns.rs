@@ -9,6 +9,13 @@
 /// Unit suffixes and the unit they name, longest first (a name is matched against the first
 /// suffix it ends with).
 const SUFFIXES: &[(&str, &str)] = &[
+    ("_m2_per_s4_per_hz", "(m/s^2)^2/Hz"),
+    ("_rad2_per_s4_per_hz", "(rad/s^2)^2/Hz"),
+    ("_m2_per_hz", "m^2/Hz"),
+    ("_rad2_per_hz", "rad^2/Hz"),
+    ("_N2_per_hz", "N^2/Hz"),
+    ("_m_per_s2", "m/s^2"),
+    ("_rad_per_s2", "rad/s^2"),
     ("_m_per_rad", "m/rad"),
     ("_m_per_N", "m/N"),
     ("_rad_per_s", "rad/s"),
@@ -38,6 +45,7 @@ const DIMENSIONLESS: &[&str] = &[
     "order",
     "zeta",
     "log_dec",
+    "seed",
 ];
 
 /// Dimensionless columns: name prefixes (`amax_over_x0_<point>`, `zeta_<k>`).

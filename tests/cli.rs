@@ -363,17 +363,17 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "analyses[1].type",
                 "sweep",
                 "analyses",
-                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, rapier_crosscheck, time_response, unbalance_response",
+                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, monte_carlo, random_response, rapier_crosscheck, response_spectrum, time_response, unbalance_response",
             ),
         ),
         (
-            replace("type = \"base_harmonic\"", "type = \"base_random\""),
+            replace("type = \"base_harmonic\"", "type = \"base_wobble\""),
             unknown_type(
                 "23:8",
                 "excitations[0].type",
-                "base_random",
+                "base_wobble",
                 "excitations",
-                "base_harmonic, harmonic_force",
+                "base_harmonic, base_random, harmonic_force, ship_motion",
             ),
         ),
         (

@@ -176,6 +176,12 @@ pub trait Rotor {
     fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
         Vec::new()
     }
+    /// Each bearing's name and its position in base axes (m, undeflected), where the base
+    /// motion reaches the rotor: the floor response spectra of `response_spectrum`. Default:
+    /// none.
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        Vec::new()
+    }
     /// The same rotor with every bearing replaced by an isotropic, undamped linear spring of
     /// stiffness `k` (N/m) in x and y, nothing else changed (the undamped critical speed map).
     /// `None` when the rotor cannot (the default).

@@ -17,6 +17,6 @@ pub mod fe_rotor;
 pub mod rigid_rotor;
 
 pub use bearing::{Coefficients, Cubic, Linear};
-pub use excitation::{BaseHarmonic, HarmonicForceConfig};
+pub use excitation::{BaseHarmonic, BaseRandom, HarmonicForceConfig, ShipMotion};
 pub use fe_rotor::{FeRotor, FeRotorConfig};
 pub use rigid_rotor::{BearingConfig, RigidRotor, RigidRotorConfig};

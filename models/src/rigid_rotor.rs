@@ -851,6 +851,15 @@ impl Rotor for RigidRotor {
             .collect()
     }
 
+    /// Each bearing at `r0 + s e_z` in base axes (the shaft along Zb, `s` its signed position).
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        let r0 = self.center_of_mass;
+        self.bearings
+            .iter()
+            .map(|b| (b.name.clone(), [r0[0], r0[1], r0[2] + b.position]))
+            .collect()
+    }
+
     /// Every bearing a linear law `k` in x and y, no damping, no cross-coupling, its axial
     /// stiffness kept (the law's `k_zz` at the model's speed, so z stays restrained).
     /// `None` for `k` not finite and positive.

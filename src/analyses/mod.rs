@@ -13,7 +13,10 @@ pub mod frequency_response;
 pub mod harmonic_balance;
 pub mod harmonic_response;
 pub mod mode_shapes;
+pub mod monte_carlo;
+pub mod random_response;
 pub mod rapier_crosscheck;
+pub mod response_spectrum;
 pub mod time_response;
 pub mod unbalance_response;
 
@@ -23,7 +26,10 @@ pub use frequency_response::FrequencyResponse;
 pub use harmonic_balance::HarmonicBalance;
 pub use harmonic_response::HarmonicResponse;
 pub use mode_shapes::ModeShapes;
+pub use monte_carlo::MonteCarlo;
+pub use random_response::RandomResponse;
 pub use rapier_crosscheck::RapierCrosscheck;
+pub use response_spectrum::ResponseSpectrum;
 pub use time_response::TimeResponse;
 pub use unbalance_response::UnbalanceResponse;
 
