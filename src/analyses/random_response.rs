@@ -238,12 +238,17 @@ impl super::Analysis for RandomResponse {
         out.notes.push(
             "response PSD of the random excitation alone (deterministic loads such as the unbalance superpose and are not included); displacements relative to the base; bearing loads are the spring part k q".into(),
         );
+        // Channels the excitation does not move (y under an x base motion) are left out of the
+        // table and the plot; their RMS (0) stays in the summary.
+        let moving: Vec<usize> = (0..chans.len())
+            .filter(|i| r.psd[*i].iter().any(|g| *g != 0.0))
+            .collect();
         let input_col = format!("psd_input_{}", psd_suffix(input_unit));
         let mut header = vec!["frequency_hz".to_string(), input_col];
         header.extend(
-            chans
+            moving
                 .iter()
-                .map(|(c, u)| format!("psd_{}_{}", c.name, psd_suffix(u))),
+                .map(|i| format!("psd_{}_{}", chans[*i].0.name, psd_suffix(chans[*i].1))),
         );
         let mut csv = Csv::new(&header);
         let mut row = Vec::with_capacity(header.len());
@@ -251,7 +256,7 @@ impl super::Analysis for RandomResponse {
             row.clear();
             row.push(*f);
             row.push(r.input[i] * per_hz);
-            row.extend(r.psd.iter().map(|g| g[i] * per_hz));
+            row.extend(moving.iter().map(|k| r.psd[*k][i] * per_hz));
             csv.numbers(&row);
         }
         out.file(format!("{}.csv", self.name), csv.into_bytes());
@@ -309,7 +314,11 @@ impl super::Analysis for RandomResponse {
             );
             panels.push(p);
             for unit in ["m", "rad", "N"] {
-                let of: Vec<usize> = (0..chans.len()).filter(|i| chans[*i].1 == unit).collect();
+                let of: Vec<usize> = moving
+                    .iter()
+                    .copied()
+                    .filter(|i| chans[*i].1 == unit)
+                    .collect();
                 if of.is_empty() {
                     continue;
                 }
@@ -328,7 +337,7 @@ impl super::Analysis for RandomResponse {
                 for (k, i) in of.iter().enumerate() {
                     p.series.push(
                         Series::line(
-                            Some(format!("{} (rms {:.3e})", chans[*i].0.name, r.rms[*i])),
+                            Some(chans[*i].0.name.clone()),
                             grid_hz
                                 .iter()
                                 .zip(&r.psd[*i])

@@ -210,10 +210,11 @@ impl super::Analysis for ResponseSpectrum {
         let mut panels = Vec::new();
         for (p, (name, _)) in points.iter().enumerate() {
             let mut panel = Panel::new(
-                format!("point \"{name}\" ({}% damping)", num(100.0 * self.damping)),
+                String::new(),
                 "period (s)",
                 "pseudo-acceleration S_pa (m/s^2)",
             );
+            let mut pga_text = Vec::new();
             panel.legend = Legend::Outside;
             let mut pt = serde_json::Map::new();
             for (d, dir) in ["x", "y", "z"].iter().enumerate() {
@@ -223,6 +224,7 @@ impl super::Analysis for ResponseSpectrum {
                     continue;
                 }
                 pt.insert(format!("{dir}_m_per_s2"), json!(peak));
+                pga_text.push(format!("{dir} {peak:.3}"));
                 let sd = displacement_spectrum(a, dt, &periods, self.damping);
                 let psa: Vec<f64> = sd
                     .iter()
@@ -233,7 +235,7 @@ impl super::Analysis for ResponseSpectrum {
                 header.push(format!("psa_{name}_{dir}_m_per_s2"));
                 panel.series.push(
                     Series::line(
-                        Some(format!("{dir} (peak base acceleration {peak:.3})")),
+                        Some(dir.to_string()),
                         periods.iter().copied().zip(psa.iter().copied()).collect(),
                         plot::color(d),
                     )
@@ -243,6 +245,11 @@ impl super::Analysis for ResponseSpectrum {
                 cols.push(sd);
                 cols.push(psa);
             }
+            panel.title = format!(
+                "point \"{name}\", {}% damping (peak base acceleration, m/s^2: {})",
+                num(100.0 * self.damping),
+                pga_text.join(", ")
+            );
             pga.insert(name.clone(), serde_json::Value::Object(pt));
             panels.push(panel);
         }
