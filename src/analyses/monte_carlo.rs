@@ -22,7 +22,7 @@ use crate::config::Config;
 use crate::output::{num, Csv};
 use crate::plot::{self, Figure, Legend, Marker, Panel, Series};
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::json;
 use whirl_core::analysis::random::{monte_carlo, response_psd, rms_estimate, Channel, Statistics};
 use whirl_core::solver::time_response::{InitialState, TimeResponseParams};
 use whirl_core::solver::Solver;
@@ -413,13 +413,15 @@ impl super::Analysis for MonteCarlo {
                 panels.push(p);
             }
             let fig = Figure::column(
-                Some(format!("Monte Carlo \"{}\" ({})", self.name, e.describe())),
+                Some(format!(
+                    "Monte Carlo \"{}\" over the seeds of excitations[{}]",
+                    self.name, self.excitation
+                )),
                 panels,
                 (1100, 400),
             );
             out.plot(&self.name, &fig)?;
         }
-        let _: Option<Value> = None;
         Ok(out)
     }
 }

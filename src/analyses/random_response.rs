@@ -352,7 +352,10 @@ impl super::Analysis for RandomResponse {
                 panels.push(p);
             }
             let fig = Figure::column(
-                Some(format!("Random response \"{}\" ({})", self.name, e.describe())),
+                Some(format!(
+                    "Random response \"{}\" to excitations[{}]",
+                    self.name, self.excitation
+                )),
                 panels,
                 (1100, 380),
             );

@@ -94,7 +94,16 @@ impl ResponseSpectrum {
             return Err(Error::invalid(f("periods_s"), "give at least one period"));
         }
         for (i, t) in periods.iter().enumerate() {
-            require_positive(&format!("{}[{i}]", f("periods_s")), *t)?;
+            let fi = format!("{}[{i}]", f("periods_s"));
+            require_positive(&fi, *t)?;
+            // The recursion needs w = 2 pi / T and w^2 as normal numbers.
+            let w = std::f64::consts::TAU / t;
+            if !((w * w).is_normal() && (w * self.time_step).is_finite()) {
+                return Err(Error::invalid(
+                    fi,
+                    format!("{t} s is outside the periods an oscillator can have (1e-150 to 1e150 s)"),
+                ));
+            }
         }
         let samples = whirl_core::budget::grid_points(self.duration, self.time_step);
         if samples * periods.len() as f64 > MAX_WORK {
@@ -202,6 +211,19 @@ impl super::Analysis for ResponseSpectrum {
                     rec[p][d].push(b.acceleration[d] + axr[d] + wwr[d]);
                 }
             }
+        }
+        if let Some((p, d)) = (0..points.len())
+            .flat_map(|p| (0..3).map(move |d| (p, d)))
+            .find(|(p, d)| rec[*p][*d].iter().any(|v| !v.is_finite()))
+        {
+            return Err(Error::numerical(
+                self.name.clone(),
+                format!(
+                    "the base acceleration at point \"{}\" along {} is not finite (the excitation or the point's position is too large)",
+                    points[p].0,
+                    ["x", "y", "z"][d]
+                ),
+            ));
         }
         let mut out = AnalysisOutput::default();
         let mut header = vec!["period_s".to_string()];

@@ -88,7 +88,7 @@ mod tests {
     /// closed forms to 1e-12 relative at a coarse step (dt = T / 7).
     #[test]
     fn exact_for_steps_and_ramps() {
-        let (w, zeta) = (7.0, 0.05);
+        let (w, zeta): (f64, f64) = (7.0, 0.05);
         let dt = std::f64::consts::TAU / w / 7.0;
         let wd = w * (1.0 - zeta * zeta).sqrt();
         let r = Recursion::new(w, zeta, dt);
@@ -128,7 +128,7 @@ mod tests {
     /// stiff oscillator follows the ground: S_pa -> max |a_g| (the zero-period acceleration).
     #[test]
     fn resonance_and_zero_period_limits() {
-        let (w, zeta, a0) = (10.0, 0.05, 2.0);
+        let (w, zeta, a0): (f64, f64, f64) = (10.0, 0.05, 2.0);
         let dt = 0.002;
         let n = (40.0 / (zeta * w) / dt) as usize;
         let ag: Vec<f64> = (0..n).map(|i| a0 * (w * i as f64 * dt).sin()).collect();
