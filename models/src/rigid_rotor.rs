@@ -375,9 +375,7 @@ impl RigidRotor {
     /// True when an excitation can rotate the base (a rotation DOF with nonzero amplitude, or
     /// an excitation that is not harmonic): the base-rotation terms D_b, K_b are then needed.
     fn base_rotates(&self) -> bool {
-        self.excitations
-            .iter()
-            .any(|e| e.rotates_base(self.speed))
+        self.excitations.iter().any(|e| e.rotates_base(self.speed))
     }
 
     /// K and C from the bearings at the current speed (spec 2).

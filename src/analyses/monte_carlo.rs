@@ -327,7 +327,10 @@ impl super::Analysis for MonteCarlo {
         }
         out.set("channels", &stats)?;
         out.set("samples", &json!(self.samples))?;
-        out.set("seeds", &json!({ "first": self.first_seed, "last": seeds[seeds.len() - 1] }))?;
+        out.set(
+            "seeds",
+            &json!({ "first": self.first_seed, "last": seeds[seeds.len() - 1] }),
+        )?;
         out.set("excitation_description", &json!(e.describe()))?;
         out.set(
             "record_s",

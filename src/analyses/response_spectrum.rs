@@ -101,7 +101,9 @@ impl ResponseSpectrum {
             if !((w * w).is_normal() && (w * self.time_step).is_finite()) {
                 return Err(Error::invalid(
                     fi,
-                    format!("{t} s is outside the periods an oscillator can have (1e-150 to 1e150 s)"),
+                    format!(
+                        "{t} s is outside the periods an oscillator can have (1e-150 to 1e150 s)"
+                    ),
                 ));
             }
         }
@@ -121,7 +123,10 @@ impl ResponseSpectrum {
                 return Err(Error::invalid(f("points"), "give at least one point"));
             }
             for (i, b) in p.iter().enumerate() {
-                whirl_core::error::require_finite(&format!("{}[{i}].position", f("points")), &b.position)?;
+                whirl_core::error::require_finite(
+                    &format!("{}[{i}].position", f("points")),
+                    &b.position,
+                )?;
             }
         }
         Ok((periods, samples as usize))
@@ -196,7 +201,14 @@ impl super::Analysis for ResponseSpectrum {
         let points = self.points(model);
         let dt = self.time_step;
         // The record: per point, per direction.
-        let mut rec = vec![[Vec::with_capacity(samples), Vec::with_capacity(samples), Vec::with_capacity(samples)]; points.len()];
+        let mut rec = vec![
+            [
+                Vec::with_capacity(samples),
+                Vec::with_capacity(samples),
+                Vec::with_capacity(samples)
+            ];
+            points.len()
+        ];
         let speed = model.speed();
         for i in 0..samples {
             let t = i as f64 * dt;

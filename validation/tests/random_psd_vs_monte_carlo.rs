@@ -69,7 +69,14 @@ fn response_psd_rms_equals_the_monte_carlo_estimate() {
     let omega: Vec<f64> = (0..=n)
         .map(|i| lo + (hi - lo) * i as f64 / n as f64)
         .collect();
-    let psd = response_psd(model.as_ref(), excitation.as_ref(), &unit, &channels, &omega).unwrap();
+    let psd = response_psd(
+        model.as_ref(),
+        excitation.as_ref(),
+        &unit,
+        &channels,
+        &omega,
+    )
+    .unwrap();
     let input_rms = whirl_core::analysis::random::trapezoid(&omega, &psd.input).sqrt();
     assert!((input_rms - 1.0).abs() < 1e-4, "input rms {input_rms}");
 
@@ -113,6 +120,10 @@ solver = { type = "rk4", step = 1.0e-3 }
         );
         // The peaks exceed the RMS (a peak factor of 2 to 5 for a Gaussian record).
         let peak: f64 = runs.iter().map(|r| r.peak[k]).sum::<f64>() / runs.len() as f64;
-        assert!(peak > 2.0 * mc && peak < 5.0 * mc, "{}: peak {peak}", c.name);
+        assert!(
+            peak > 2.0 * mc && peak < 5.0 * mc,
+            "{}: peak {peak}",
+            c.name
+        );
     }
 }

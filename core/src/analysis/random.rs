@@ -407,12 +407,9 @@ pub fn monte_carlo(
                 other => other,
             };
             let model = build(seed).map_err(tag)?;
-            let r = crate::solver::time_response::time_response_within(
-                model.as_ref(),
-                params,
-                budget,
-            )
-            .map_err(tag)?;
+            let r =
+                crate::solver::time_response::time_response_within(model.as_ref(), params, budget)
+                    .map_err(tag)?;
             let cols: Vec<&[f64]> = model
                 .dof_names()
                 .iter()
@@ -431,10 +428,7 @@ pub fn monte_carlo(
                     peak[k] = peak[k].max(v.abs());
                 }
             }
-            let rms = ms
-                .iter()
-                .map(|s| (s / rows.max(1) as f64).sqrt())
-                .collect();
+            let rms = ms.iter().map(|s| (s / rows.max(1) as f64).sqrt()).collect();
             Ok(SeedResult { seed, rms, peak })
         })
         .collect()

@@ -114,12 +114,20 @@ mod tests {
                 + e * (2.0 * zeta / w.powi(3) * (wd * t).cos()
                     + (2.0 * zeta * zeta - 1.0) / (w * w * wd) * (wd * t).sin());
             let v_exact = 1.0 / (w * w)
-                + e * (-zeta * w * (2.0 * zeta / w.powi(3) * (wd * t).cos()
-                    + (2.0 * zeta * zeta - 1.0) / (w * w * wd) * (wd * t).sin())
+                + e * (-zeta
+                    * w
+                    * (2.0 * zeta / w.powi(3) * (wd * t).cos()
+                        + (2.0 * zeta * zeta - 1.0) / (w * w * wd) * (wd * t).sin())
                     + wd * (-2.0 * zeta / w.powi(3) * (wd * t).sin()
                         + (2.0 * zeta * zeta - 1.0) / (w * w * wd) * (wd * t).cos()));
-            assert!((u - exact).abs() < 1e-12 * t / (w * w), "ramp {i}: {u} {exact}");
-            assert!((v - v_exact).abs() < 1e-12 / (w * w), "ramp {i}: {v} {v_exact}");
+            assert!(
+                (u - exact).abs() < 1e-12 * t / (w * w),
+                "ramp {i}: {u} {exact}"
+            );
+            assert!(
+                (v - v_exact).abs() < 1e-12 / (w * w),
+                "ramp {i}: {v} {v_exact}"
+            );
         }
     }
 

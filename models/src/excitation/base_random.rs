@@ -132,15 +132,8 @@ impl BaseRandom {
                 _ => 0.0,
             };
             let line = |w: f64| self.line(w, s0);
-            let path = CosineSum::new(
-                "base_random",
-                lo,
-                hi,
-                self.frequency_count,
-                self.seed,
-                line,
-            )
-            .ok();
+            let path =
+                CosineSum::new("base_random", lo, hi, self.frequency_count, self.seed, line).ok();
             Prepared { s0, path }
         })
     }
@@ -312,7 +305,12 @@ mod tests {
     fn intensity_by_rms_or_s0() {
         let e = kt("rms_acceleration = 1.5");
         e.validate("excitations[0]").unwrap();
-        let v = e.prepared().path.as_ref().unwrap().variance(BaseDof::TranslationX)[2];
+        let v = e
+            .prepared()
+            .path
+            .as_ref()
+            .unwrap()
+            .variance(BaseDof::TranslationX)[2];
         assert!((v / 2.25 - 1.0).abs() < 1e-3, "{v}");
         let e = kt("s0 = 0.02");
         // At 0.1 Hz, f / f_g = 0.04: G = S0 (1 + 2 (f / f_g)^2 + ...) = 1.0032 S0.

@@ -172,7 +172,9 @@ impl Excitation for ShipMotion {
                 ));
             }
             let n = r.frequency_hz.len();
-            if n == 0 || r.amplitude.len() != n || !(r.phase_deg.is_empty() || r.phase_deg.len() == n)
+            if n == 0
+                || r.amplitude.len() != n
+                || !(r.phase_deg.is_empty() || r.phase_deg.len() == n)
             {
                 return Err(Error::invalid(
                     format!("{field}.raos[{i}]"),
@@ -218,7 +220,10 @@ impl Excitation for ShipMotion {
             ));
         }
         if self.path().is_none() {
-            return Err(Error::invalid(field, "the spectrum is not finite over the band"));
+            return Err(Error::invalid(
+                field,
+                "the spectrum is not finite over the band",
+            ));
         }
         Ok(())
     }

@@ -404,9 +404,7 @@ impl BaseMotionTerms {
     /// True when an excitation can rotate the base (a rotation DOF with nonzero amplitude, or
     /// a base motion that is not harmonic): D_b and K_b are then needed.
     fn base_rotates(&self) -> bool {
-        self.excitations
-            .iter()
-            .any(|e| e.rotates_base(0.0))
+        self.excitations.iter().any(|e| e.rotates_base(0.0))
     }
 
     /// True while the periodic matrices D_b(t), K_b(t) are kept and some excitation rotates
