@@ -20,8 +20,9 @@
 //! **Sample paths** (spectral representation, Shinozuka & Deodatis 1991, Eq. 45):
 //! `s(t) = sum_k sqrt(2 G(w_k) dw) cos(w_k t + phi_k)` on `N` lines at the midpoints `w_k = w_min
 //! + (k + 1/2) dw` of the band, with phases `phi_k` uniform on `[0, 2 pi)` from a ChaCha8
-//! generator seeded by the excitation's `seed` (reproducible on every platform). Each path is
-//! periodic with period `T0 = 2 pi / dw`; its ensemble variance is `sum_k G(w_k) dw` exactly (the
+//! generator seeded by the excitation's `seed` (reproducible on every platform). The lines
+//! differ by multiples of `dw`, so the path repeats after `T0 = 2 pi / dw` up to one phase
+//! shift common to all lines (its envelope and spectrum repeat); its ensemble variance is `sum_k G(w_k) dw` exactly (the
 //! midpoint rule of the target's integral) and it is Gaussian as `N` grows. Displacement,
 //! velocity and acceleration are the analytic derivatives of the one cosine sum.
 
@@ -487,7 +488,7 @@ mod tests {
     }
 
     /// The time-average acceleration variance over one period 2 pi / dw equals the ensemble
-    /// variance sum G dw (orthogonality of the lines, 1e-9 relative), which equals the target
+    /// variance sum G dw (orthogonality of the lines, 1e-3 relative), which equals the target
     /// integral int G dw over the band within 1e-4 (midpoint rule on 4000 lines).
     #[test]
     fn sample_variance_matches_the_target_spectrum() {
@@ -505,7 +506,8 @@ mod tests {
             s2 += m.acceleration[0].powi(2);
         }
         let time_avg = s2 / n as f64;
-        assert!((time_avg / ens - 1.0).abs() < 1e-9, "{time_avg} {ens}");
+        // The cross terms vanish over T0 exactly; each line's own cos^2 leaves O(1 / (w_k T0)).
+        assert!((time_avg / ens - 1.0).abs() < 1e-3, "{time_avg} {ens}");
     }
 
     /// The ensemble over seeds at a fixed time: the mean square of 400 paths is within 3
