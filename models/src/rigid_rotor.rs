@@ -375,13 +375,7 @@ impl RigidRotor {
     /// True when an excitation can rotate the base (a rotation DOF with nonzero amplitude, or
     /// an excitation that is not harmonic): the base-rotation terms D_b, K_b are then needed.
     fn base_rotates(&self) -> bool {
-        self.excitations
-            .iter()
-            .filter(|e| e.force().is_none())
-            .any(|e| match e.harmonic(self.speed) {
-                Some(h) => h.dof.index() >= 3 && h.amplitude != 0.0,
-                None => true,
-            })
+        self.excitations.iter().any(|e| e.rotates_base(self.speed))
     }
 
     /// K and C from the bearings at the current speed (spec 2).
@@ -867,6 +861,15 @@ impl Rotor for RigidRotor {
     /// and tangent stiffness (spec 2).
     fn bearing_reactions(&self, q: &[f64]) -> Vec<whirl_core::BearingReaction> {
         self.connections.reactions(self.speed, q, 1.0)
+    }
+
+    /// Each bearing at `r0 + s e_z` in base axes (the shaft along Zb, `s` its signed position).
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        let r0 = self.center_of_mass;
+        self.bearings
+            .iter()
+            .map(|b| (b.name.clone(), [r0[0], r0[1], r0[2] + b.position]))
+            .collect()
     }
 
     /// Every bearing a linear law `k` in x and y, no damping, no cross-coupling, its axial
