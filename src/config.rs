@@ -29,22 +29,35 @@ pub struct Config {
 }
 
 impl Config {
-    /// Parses `text`; `path` names the file in error messages.
+    /// Parses `text`; `path` names the file in error messages. Files the excitations name
+    /// (`excitations[i].file`) are read relative to the current directory: a config given as
+    /// text has no directory of its own ([`Config::parse_in`] gives one).
     pub fn parse(text: &str, path: &str) -> Result<Config> {
+        Config::parse_in(text, path, std::path::Path::new(""))
+    }
+
+    /// Parses `text` and reads the files its excitations name relative to `dir`
+    /// ([`Excitation::load_files`]); `path` names the file in error messages.
+    pub fn parse_in(text: &str, path: &str, dir: &std::path::Path) -> Result<Config> {
         // The solvers register with typetag at link time; keep their crate linked.
         let _ = whirl_solvers::ensure_linked();
-        let config: Config = toml::from_str(text).map_err(|e| parse_error(text, path, &e))?;
+        let mut config: Config = toml::from_str(text).map_err(|e| parse_error(text, path, &e))?;
+        for (i, e) in config.excitations.iter_mut().enumerate() {
+            e.load_files(&whirl_core::excitation_field(i), dir)?;
+        }
         Ok(config)
     }
 
-    /// Reads and parses the file at `path`.
+    /// Reads and parses the file at `path`; the excitations' files are read relative to its
+    /// directory.
     pub fn read(path: &std::path::Path) -> Result<Config> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             path: shown.clone(),
             message: format!("cannot read the config file: {}", io_reason(&e)),
         })?;
-        Config::parse(&text, &shown)
+        let dir = path.parent().unwrap_or(std::path::Path::new(""));
+        Config::parse_in(&text, &shown, dir)
     }
 
     /// [`Config::build_within`] the default [`Budget`] (2000 MB per analysis).

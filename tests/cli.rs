@@ -296,6 +296,8 @@ fn plugins_lists_every_type_and_the_reference_embeds_it() {
         "linear",
         "cubic",
         "base_harmonic",
+        "base_time_history",
+        "force_time_history",
         "campbell",
         "frequency_response",
         "harmonic_response",
@@ -373,7 +375,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "excitations[0].type",
                 "base_random",
                 "excitations",
-                "base_harmonic, harmonic_force",
+                "base_harmonic, base_time_history, force_time_history, harmonic_force",
             ),
         ),
         (

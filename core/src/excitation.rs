@@ -227,6 +227,20 @@ pub trait Excitation: Send + Sync + Debug {
         let _ = (name, value);
         None
     }
+    /// Reads the files the excitation names (a recorded time history's `file`), relative to
+    /// `config_dir`, the directory of the config file (the current directory for a config given
+    /// as text). Called once, where the config is parsed, before [`Excitation::validate`];
+    /// errors name `field.<name>` (`excitations[0].file`). Default: nothing to read.
+    fn load_files(&mut self, field: &str, config_dir: &std::path::Path) -> Result<()> {
+        let _ = (field, config_dir);
+        Ok(())
+    }
+    /// Appends the times (s) where the excitation is not smooth (the sample times of a
+    /// recorded history, its end) to `out`: the time integration driver stops and restarts
+    /// there rather than step across them ([`crate::solver::integrate`]). Default: none.
+    fn breakpoints(&self, out: &mut Vec<f64>) {
+        let _ = out;
+    }
     /// One line for listings and summaries.
     fn describe(&self) -> String;
     /// A boxed copy.

@@ -259,6 +259,14 @@ impl Model for Forced {
     fn excitations(&self) -> &[Box<dyn Excitation>] {
         &self.excitations
     }
+    /// The wrapped model's breakpoints and the force excitations' (duplicates are fine: the
+    /// driver merges them).
+    fn breakpoints(&self, out: &mut Vec<f64>) {
+        self.inner.breakpoints(out);
+        for a in &self.applied {
+            self.excitations[a.index].breakpoints(out);
+        }
+    }
     fn excitation_loads_into(
         &self,
         excitation: &dyn Excitation,

@@ -33,6 +33,7 @@ pub mod range;
 pub mod reduction;
 pub mod signal;
 pub mod solver;
+pub mod time_history;
 pub mod units;
 
 pub use bearing::{BearingCoefficients, BearingLaw};

@@ -354,6 +354,15 @@ pub trait Model: Send + Sync + Debug {
     fn excitations(&self) -> &[Box<dyn Excitation>] {
         &[]
     }
+    /// Appends the times (s) where the model's forcing is not smooth to `out`, unsorted: the
+    /// time integration driver does not step across them ([`crate::solver::integrate`]).
+    /// Default: those of its excitations ([`Excitation::breakpoints`]), so wrappers that pass
+    /// [`Model::excitations`] through (`Forced`, `Reduced`) pass them through too.
+    fn breakpoints(&self, out: &mut Vec<f64>) {
+        for e in self.excitations() {
+            e.breakpoints(out);
+        }
+    }
     /// The harmonic loads a harmonic `excitation` would produce on this model (it need not be
     /// attached), into `out` (overwritten, reusing its storage as
     /// [`Model::harmonic_loads_into`] does); used by frequency-response sweeps, once per

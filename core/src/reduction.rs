@@ -775,6 +775,9 @@ impl Model for Reduced {
     fn excitations(&self) -> &[Box<dyn Excitation>] {
         self.inner.excitations()
     }
+    fn breakpoints(&self, out: &mut Vec<f64>) {
+        self.inner.breakpoints(out)
+    }
     fn excitation_loads_into(
         &self,
         excitation: &dyn Excitation,

@@ -7,7 +7,8 @@
 //! - [`fe_rotor`]: the flexible rotor, Timoshenko shaft elements with disks, bearings and probes
 //!   at nodes, `type = "fe_rotor"`;
 //! - [`bearing`]: bearing laws, `law = { type = "linear" | "cubic", ... }`;
-//! - [`excitation`]: excitations, `[[excitations]] type = "base_harmonic" | "harmonic_force"`.
+//! - [`excitation`]: excitations, `[[excitations]] type = "base_harmonic" | "harmonic_force" |
+//!   "base_time_history" | "force_time_history"`.
 //!
 //! Depends on `whirl-core` (the traits) and nothing else of whirl.
 

@@ -298,8 +298,11 @@ pub fn integrate(
     let mut steps: u64 = 0;
     let started = std::time::Instant::now();
     let mut problem = Problem::new(model)?;
-    let mut stepper = solver.start(&mut problem, t0, x0, t_end)?;
+    let stops = segment_ends(model, t0, t_end);
+    let mut segment = 0;
+    let mut stepper = solver.start(&mut problem, t0, x0, stops[0])?;
     let mut buf = vec![0.0; n2];
+    let mut restart = vec![0.0; n2];
     let mut stats = SolverStats {
         solver: solver.name().to_string(),
         h_min_used: f64::INFINITY,
@@ -327,7 +330,9 @@ pub fn integrate(
         steps += 1;
         match stepper.step(&mut problem)? {
             Step::Rejected => continue,
-            Step::Accepted { last } => {
+            Step::Accepted { last: segment_done } => {
+                // The end of a segment before the last is a breakpoint, not the end of the run.
+                let last = segment_done && segment + 1 == stops.len();
                 let (ta, tb) = (stepper.previous_time(), stepper.time());
                 let x = stepper.state();
                 // sum of v * 0 is NaN exactly when some v is not finite (branch-free; the
@@ -374,10 +379,23 @@ pub fn integrate(
                 if last {
                     break;
                 }
+                if segment_done {
+                    // Restart at the breakpoint from the state reached: the new stepper
+                    // evaluates the forcing on the far side of it.
+                    stepper.add_stats(&mut stats);
+                    restart.copy_from_slice(stepper.state());
+                    segment += 1;
+                    stepper = solver.start(&mut problem, tb, &restart, stops[segment])?;
+                }
             }
         }
     }
     stepper.add_stats(&mut stats);
+    if stops.len() > 1 {
+        // One stepper per segment: keep each distinct warning once.
+        let mut seen = std::collections::HashSet::new();
+        stats.warnings.retain(|w| seen.insert(w.clone()));
+    }
     stats.rhs_evaluations += problem.rhs_evaluations();
     stats.jacobian_evaluations += problem.jacobian_evaluations();
     if stats.accepted_steps == 0 {
@@ -385,6 +403,39 @@ pub fn integrate(
     }
     stats.wall_time_s = started.elapsed().as_secs_f64();
     Ok(stats)
+}
+
+/// The ends of the segments a run from `t0` to `t_end` is integrated in: the model's
+/// breakpoints inside `(t0, t_end)` ([`Model::breakpoints`]: the sample times of a recorded
+/// excitation, its end), ascending, then `t_end`. Breakpoints closer than `1e-9` of the
+/// span (or of one another) to each other or to the ends are merged, so no segment is
+/// degenerate. Without breakpoints the run is one segment, as before there were any.
+///
+/// Why: a method of order p keeps its order over a step only if the solution is smooth to order
+/// p + 1 inside it (Hairer, Norsett & Wanner, *Solving ODEs I*, 2nd ed., section II.3; the
+/// restart at discontinuities of section II.6 / "Remark: discontinuities"). A cubic-spline
+/// forcing has a jump in its third derivative at every sample, a record's end a jump in the
+/// forcing itself; an adaptive step across one is either rejected repeatedly or accepted with
+/// the low-order error, and a fixed step loses its order there. Stopping at each and starting
+/// again costs one stepper set-up (and, for dopri5/dop853, the initial-step heuristic) per
+/// segment.
+fn segment_ends(model: &dyn Model, t0: f64, t_end: f64) -> Vec<f64> {
+    let mut b = Vec::new();
+    model.breakpoints(&mut b);
+    if b.is_empty() {
+        return vec![t_end];
+    }
+    let tol = 1e-9 * (t_end - t0);
+    b.retain(|t| t.is_finite() && *t > t0 + tol && *t < t_end - tol);
+    b.sort_by(f64::total_cmp);
+    let mut ends: Vec<f64> = Vec::with_capacity(b.len() + 1);
+    for t in b {
+        if ends.last().is_none_or(|l| t > l + tol) {
+            ends.push(t);
+        }
+    }
+    ends.push(t_end);
+    ends
 }
 
 /// The [`Error::Solver`] of solver `solver` at time `t`.

@@ -2,9 +2,14 @@
 //! named DOFs or output points.
 
 pub mod base_harmonic;
+pub mod base_time_history;
+pub mod force_time_history;
 pub mod harmonic_force;
+pub mod record;
 
 pub use base_harmonic::BaseHarmonic;
+pub use base_time_history::BaseTimeHistory;
+pub use force_time_history::ForceTimeHistory;
 pub use harmonic_force::HarmonicForceConfig;
 
 /// The frequency fields every harmonic excitation has (`frequency_ratio`, `frequency_hz`,
