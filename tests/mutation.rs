@@ -503,6 +503,15 @@ fn check_mutant(m: &Mutant, root: &Path, index: usize) -> Option<String> {
     let dir = root.join(format!("case{index}"));
     std::fs::create_dir_all(&dir).expect("case dir");
     std::fs::write(dir.join("c.toml"), &m.text).expect("write mutant");
+    // The recorded excitations' files are relative to the config (examples/data/...).
+    let data = dir.join("data");
+    if !data.exists() {
+        std::os::unix::fs::symlink(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/data"),
+            &data,
+        )
+        .expect("link examples/data");
+    }
     let check = run_limited(&dir, &["check", "c.toml"], "check");
     if let Some(v) = violation(&check, None) {
         return Some(format!("check: {v}"));

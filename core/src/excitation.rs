@@ -237,7 +237,9 @@ pub trait Excitation: Send + Sync + Debug {
     }
     /// Appends the times (s) where the excitation is not smooth (the sample times of a
     /// recorded history, its end) to `out`: the time integration driver stops and restarts
-    /// there rather than step across them ([`crate::solver::integrate`]). Default: none.
+    /// there rather than step across them ([`crate::solver::integrate`]). At a breakpoint the
+    /// excitation gives its limit from the left (the driver restarts one ulp after it, so the
+    /// step after a jump sees the value after it). Default: none.
     fn breakpoints(&self, out: &mut Vec<f64>) {
         let _ = out;
     }

@@ -311,11 +311,13 @@ impl TimeHistory {
         horner(&self.coef[i], t - self.times[i])
     }
 
-    /// Displacement, velocity and acceleration `(u, v, a)` at time `t` (s): zero before the
-    /// first sample and after the last. Allocates nothing.
+    /// Displacement, velocity and acceleration `(u, v, a)` at time `t` (s): zero up to the
+    /// first sample and after the last, so the record is left-continuous at both ends (its
+    /// value at a breakpoint is the limit from the left, as the time integration driver
+    /// expects: `whirl_core::Excitation::breakpoints`). Allocates nothing.
     #[inline]
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
-        if !(t >= self.start() && t <= self.end()) {
+        if !(t > self.start() && t <= self.end()) {
             return (0.0, 0.0, 0.0);
         }
         self.eval_inside(t)
@@ -372,7 +374,7 @@ mod tests {
         let a: Vec<f64> = t.iter().map(|t| 2.0 + 3.0 * t).collect();
         let th = TimeHistory::from_samples(&t, &a, Quantity::Acceleration, Baseline::None).unwrap();
         assert!(th.uniform_step().is_none());
-        for &tt in &[0.0, 0.05, 0.37, 0.99, 1.3, 1.7] {
+        for &tt in &[1e-300, 0.05, 0.37, 0.99, 1.3, 1.7] {
             let (u, v, a) = th.eval(tt);
             assert!((a - (2.0 + 3.0 * tt)).abs() < 1e-13, "{tt}: {a}");
             assert!((v - (2.0 * tt + 1.5 * tt * tt)).abs() < 1e-13, "{tt}: {v}");
@@ -381,8 +383,10 @@ mod tests {
                 "{tt}: {u}"
             );
         }
+        // Zero outside, left-continuous at both ends.
         assert_eq!(th.eval(1.7001), (0.0, 0.0, 0.0));
         assert_eq!(th.eval(-1e-9), (0.0, 0.0, 0.0));
+        assert_eq!(th.eval(0.0), (0.0, 0.0, 0.0));
     }
 
     /// u, v, a are consistent derivatives of one another everywhere inside the record, for
@@ -424,7 +428,7 @@ mod tests {
                 }
                 // The recorded quantity is interpolated at the samples (no baseline).
                 if b == Baseline::None {
-                    for (i, &ti) in t.iter().enumerate() {
+                    for (i, &ti) in t.iter().enumerate().skip(1) {
                         let e = th.eval(ti);
                         let got = match q {
                             Quantity::Acceleration => e.2,
@@ -449,7 +453,7 @@ mod tests {
             TimeHistory::from_samples(&t, &y, Quantity::Acceleration, Baseline::None).unwrap();
         assert!(raw.eval(10.0).0.abs() > 1.0, "the raw record drifts");
         let th = TimeHistory::from_samples(&t, &y, Quantity::Acceleration, Baseline::Rest).unwrap();
-        for tt in [0.0, 10.0] {
+        for tt in [1e-12, 10.0] {
             let (u, v, _) = th.eval(tt);
             assert!(u.abs() < 1e-12 && v.abs() < 1e-12, "t {tt}: u {u} v {v}");
         }
@@ -458,7 +462,7 @@ mod tests {
                 .unwrap();
         let mut m = [0.0; 3];
         for &ti in &t {
-            let v = th.eval(ti).1;
+            let v = th.eval_inside(ti).1;
             let x = ti / 10.0;
             m[0] += v;
             m[1] += v * x;

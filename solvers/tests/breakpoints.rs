@@ -96,8 +96,9 @@ fn run(solver: &dyn Solver, declare: bool) -> Result<(f64, SolverStats)> {
 }
 
 /// The fixed-step solvers keep their order (rk4 4, Newmark 2: the error ratio of h and h/2 is
-/// 16 and 4, within 25 %) with the breakpoint, and fall to first order (ratio about 2) without
-/// it.
+/// 16 and 4, within 25 %) with the breakpoint. Without it rk4 falls to about first order (ratio
+/// below 12) and Newmark, whose trapezoidal rule stays second order across a jump, is over 10 times
+/// less accurate (measured: rk4 ratios 15.6 and 2.7; Newmark errors 1.2e-5 and 1.9e-3 at h = 0.01).
 #[test]
 fn fixed_step_solvers_keep_their_order() {
     for (name, order, h) in [("rk4", 4, 0.02), ("newmark", 2, 0.01)] {
@@ -107,32 +108,40 @@ fn fixed_step_solvers_keep_their_order() {
                 _ => Box::new(NewmarkParams::new(h)),
             }
         };
-        let ratio = |declare: bool| {
+        let errors = |declare: bool| {
             let (e1, _) = run(solver(h).as_ref(), declare).unwrap();
             let (e2, _) = run(solver(h / 2.0).as_ref(), declare).unwrap();
             println!(
                 "{name} declare {declare}: errors {e1:e}, {e2:e}, ratio {}",
                 e1 / e2
             );
-            e1 / e2
+            (e1, e1 / e2)
         };
         let want = 2f64.powi(order);
-        let with = ratio(true);
+        let (e_with, with) = errors(true);
         assert!(
             (with / want - 1.0).abs() < 0.25,
             "{name}: ratio {with} with the breakpoint, order {order} wants {want}"
         );
-        let without = ratio(false);
-        assert!(
-            without < 0.75 * want,
-            "{name}: ratio {without} across the jump (the check would not see a lost order)"
-        );
+        let (e_without, without) = errors(false);
+        if name == "rk4" {
+            assert!(
+                without < 0.75 * want,
+                "{name}: ratio {without} across the jump (the check would not see a lost order)"
+            );
+        } else {
+            assert!(
+                e_without > 10.0 * e_with,
+                "{name}: error {e_without:e} across the jump, {e_with:e} with the breakpoint"
+            );
+        }
     }
 }
 
-/// dopri5 and dop853 restarted at the jump reach the closed form to within 1e-9 at rtol 1e-10
-/// with at most 2 rejected steps; stepping across it costs them rejected steps the restart
-/// avoids.
+/// dopri5 and dop853 restarted at the jump reach the closed form to within 1e-10 at rtol 1e-10
+/// with at most 2 rejected steps (measured: errors 4.8e-12 and 3.3e-12, no rejection); stepping
+/// across it costs them rejected steps the restart avoids (27 and 24) and accuracy (1.4e-9 and
+/// 3.8e-10).
 #[test]
 fn adaptive_solvers_stop_at_breakpoints() {
     let solvers: [Box<dyn Solver>; 2] = [
@@ -160,7 +169,7 @@ fn adaptive_solvers_stop_at_breakpoints() {
             without.rejected_steps,
             without.rhs_evaluations
         );
-        assert!(e < 1e-9, "{}: error {e:e}", s.name());
+        assert!(e < 1e-10, "{}: error {e:e}", s.name());
         assert!(with.rejected_steps <= 2, "{}: {with:?}", s.name());
         assert!(
             without.rejected_steps > with.rejected_steps + 2,

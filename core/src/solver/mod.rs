@@ -298,9 +298,9 @@ pub fn integrate(
     let mut steps: u64 = 0;
     let started = std::time::Instant::now();
     let mut problem = Problem::new(model)?;
-    let stops = segment_ends(model, t0, t_end);
+    let (start, stops) = segments(model, t0, t_end);
     let mut segment = 0;
-    let mut stepper = solver.start(&mut problem, t0, x0, stops[0])?;
+    let mut stepper = solver.start(&mut problem, start, x0, stops[0])?;
     let mut buf = vec![0.0; n2];
     let mut restart = vec![0.0; n2];
     let mut stats = SolverStats {
@@ -380,12 +380,13 @@ pub fn integrate(
                     break;
                 }
                 if segment_done {
-                    // Restart at the breakpoint from the state reached: the new stepper
-                    // evaluates the forcing on the far side of it.
+                    // Restart one ulp after the breakpoint from the state reached there: the
+                    // new stepper sees the forcing on the far side of it (an excitation is
+                    // left-continuous at its breakpoints, `Excitation::breakpoints`).
                     stepper.add_stats(&mut stats);
                     restart.copy_from_slice(stepper.state());
                     segment += 1;
-                    stepper = solver.start(&mut problem, tb, &restart, stops[segment])?;
+                    stepper = solver.start(&mut problem, next_up(tb), &restart, stops[segment])?;
                 }
             }
         }
@@ -405,27 +406,35 @@ pub fn integrate(
     Ok(stats)
 }
 
-/// The ends of the segments a run from `t0` to `t_end` is integrated in: the model's
-/// breakpoints inside `(t0, t_end)` ([`Model::breakpoints`]: the sample times of a recorded
-/// excitation, its end), ascending, then `t_end`. Breakpoints closer than `1e-9` of the
-/// span (or of one another) to each other or to the ends are merged, so no segment is
-/// degenerate. Without breakpoints the run is one segment, as before there were any.
+/// The segments a run from `t0` to `t_end` is integrated in: the start of the first and the
+/// ends of all. The ends are the model's breakpoints inside `(t0, t_end)`
+/// ([`Model::breakpoints`]: the sample times of a recorded excitation, its end), ascending, then
+/// `t_end`; breakpoints closer than `1e-9` of the span to each other or to the ends are merged, so
+/// no segment is degenerate. Each segment after a breakpoint starts one ulp after it, and so
+/// does the first when a breakpoint is at `t0`: an excitation's value at a breakpoint is its
+/// limit from the left (`Excitation::breakpoints`), so a step ending there and a step starting
+/// just after it each see their own side of a jump. Without breakpoints the run is one segment
+/// from `t0`, as before there were any.
 ///
 /// Why: a method of order p keeps its order over a step only if the solution is smooth to order
-/// p + 1 inside it (Hairer, Norsett & Wanner, *Solving ODEs I*, 2nd ed., section II.3; the
-/// restart at discontinuities of section II.6 / "Remark: discontinuities"). A cubic-spline
-/// forcing has a jump in its third derivative at every sample, a record's end a jump in the
-/// forcing itself; an adaptive step across one is either rejected repeatedly or accepted with
-/// the low-order error, and a fixed step loses its order there. Stopping at each and starting
-/// again costs one stepper set-up (and, for dopri5/dop853, the initial-step heuristic) per
-/// segment.
-fn segment_ends(model: &dyn Model, t0: f64, t_end: f64) -> Vec<f64> {
+/// p + 1 inside it (Hairer, Norsett & Wanner, *Solving ODEs I*, 2nd ed., section II.6,
+/// discontinuities: stop at them and restart). A cubic-spline forcing has a jump in its third
+/// derivative at every sample, a record's end possibly a jump in the forcing itself; an adaptive
+/// step across one is rejected repeatedly or accepted with the low-order error, and a fixed step
+/// loses its order there. Stopping at each and starting again costs one stepper set-up (and, for
+/// dopri5/dop853, the initial-step heuristic) per segment.
+fn segments(model: &dyn Model, t0: f64, t_end: f64) -> (f64, Vec<f64>) {
     let mut b = Vec::new();
     model.breakpoints(&mut b);
     if b.is_empty() {
-        return vec![t_end];
+        return (t0, vec![t_end]);
     }
     let tol = 1e-9 * (t_end - t0);
+    let start = if b.iter().any(|t| (t - t0).abs() <= tol) {
+        next_up(t0)
+    } else {
+        t0
+    };
     b.retain(|t| t.is_finite() && *t > t0 + tol && *t < t_end - tol);
     b.sort_by(f64::total_cmp);
     let mut ends: Vec<f64> = Vec::with_capacity(b.len() + 1);
@@ -435,7 +444,19 @@ fn segment_ends(model: &dyn Model, t0: f64, t_end: f64) -> Vec<f64> {
         }
     }
     ends.push(t_end);
-    ends
+    (start, ends)
+}
+
+/// The next representable `f64` above `x` (finite `x`; `f64::next_up`, stable only from Rust
+/// 1.86).
+fn next_up(x: f64) -> f64 {
+    if x == 0.0 {
+        f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        f64::from_bits(x.to_bits() - 1)
+    }
 }
 
 /// The [`Error::Solver`] of solver `solver` at time `t`.
