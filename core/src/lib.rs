@@ -34,6 +34,7 @@ pub mod range;
 pub mod reduction;
 pub mod signal;
 pub mod solver;
+pub mod time_history;
 pub mod units;
 
 pub use bearing::{BearingCoefficients, BearingLaw};

@@ -2,14 +2,19 @@
 //! named DOFs or output points.
 
 pub mod base_harmonic;
-pub mod constant_force;
 pub mod base_random;
+pub mod base_time_history;
+pub mod constant_force;
+pub mod force_time_history;
 pub mod harmonic_force;
+pub mod record;
 pub mod ship_motion;
 
 pub use base_harmonic::BaseHarmonic;
-pub use constant_force::ConstantForceConfig;
 pub use base_random::BaseRandom;
+pub use base_time_history::BaseTimeHistory;
+pub use constant_force::ConstantForceConfig;
+pub use force_time_history::ForceTimeHistory;
 pub use harmonic_force::HarmonicForceConfig;
 pub use ship_motion::ShipMotion;
 
