@@ -7,15 +7,18 @@
 //! - [`fe_rotor`]: the flexible rotor, Timoshenko shaft elements with disks, bearings and probes
 //!   at nodes, `type = "fe_rotor"`;
 //! - [`bearing`]: bearing laws, `law = { type = "linear" | "cubic", ... }`;
+//! - [`base_kinematics`]: the base angles linearised (spec 3) or finite (docs/large-rotations.md);
 //! - [`excitation`]: excitations, `[[excitations]] type = "base_harmonic" | "harmonic_force"`.
 //!
 //! Depends on `whirl-core` (the traits) and nothing else of whirl.
 
+pub mod base_kinematics;
 pub mod bearing;
 pub mod excitation;
 pub mod fe_rotor;
 pub mod rigid_rotor;
 
+pub use base_kinematics::{BaseKinematics, FrameMotion};
 pub use bearing::{Coefficients, Cubic, Linear};
 pub use excitation::{BaseHarmonic, HarmonicForceConfig};
 pub use fe_rotor::{FeRotor, FeRotorConfig};

@@ -24,13 +24,30 @@
 //!     This is the spec's sign of the gyroscopic term (the printed paper's F1 has the opposite
 //!     sign; a full rigid-body simulation agrees with the spec).
 //!
-//! Dropped, as the spec allows: terms of second order in the base motion times q in the tilt
-//! rows (e.g. base yaw rate `w_z` coupling the tilts and the spin), and the change of the spin
-//! speed by `w_z`. Base yaw enters only through the translational terms above.
+//! - Gravity `g` is fixed in inertial space (the config's `gravity`: the base axes at
+//!   `theta_b = 0`); in base axes it is `R^T g`, which the linearised kinematics take to first
+//!   order, `g - theta_b x g`, and the finite ones exactly: load `m g_b` on rows x, y, z
+//!   ([`RigidRotor::gravity_load`]).
+//!
+//! `base_kinematics` ([`BaseKinematics`], `docs/large-rotations.md`) says where `a_b`, `w`, `a`
+//! and `g_b` come from: the linearised kinematics of spec 1 (small angles, `w = theta_b'`), or
+//! the finite rotation `R = exp([theta_b]x)` with the exact body rates, `a_b = R^T a_Ob` and
+//! `R^T g`. The translational rows above are exact for any base rotation (a rigid base frame,
+//! linear in q); with finite kinematics the rotational load is the exact moment that carries
+//! the disk spinning at `Omega` relative to the base along at `q = 0`:
+//! `-Idd a_x - Ipd Omega w_y - (Ipd - Idd) w_y w_z` on theta_x and
+//! `-Idd a_y + Ipd Omega w_x + (Ipd - Idd) w_x w_z` on theta_y (Euler's equations in the base
+//! frame; the `w_z` terms are second order and dropped by the linearised kinematics).
+//!
+//! Dropped, as the spec allows, with either kinematics: terms of second order in the base motion
+//! times q in the tilt rows (e.g. base yaw rate `w_z` coupling the tilts and the spin; base
+//! rates times the tilts, `Idd w^2 theta`, 1e-5 of the tilt stiffness at a ship's 20 degree
+//! roll), and the change of the spin speed by `w_z`.
 
 use faer::reborrow::ReborrowMut;
 use faer::MatMut;
 use serde::{Deserialize, Serialize};
+use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
     excitation_field, units, BaseMotion, BearingLaw, BearingStiffness, Connection, Connections,
@@ -91,10 +108,18 @@ pub struct RigidRotorConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-default" = "none"))]
     pub damping_ratio: Option<f64>,
-    /// gravity vector in base axes, e.g. [0.0, -9.81, 0.0]
+    /// gravity vector, fixed in inertial space: its components in base axes at theta_b = 0,
+    /// e.g. [0.0, -9.81, 0.0]; it turns with the base (base axes: g - theta_b x g linearised,
+    /// R^T g finite; docs/large-rotations.md)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-unit" = "m/s^2", "x-default" = "none (off)"))]
     pub gravity: Option<[f64; 3]>,
+    /// "linearised" (small base angles, spec 3) or "finite" (base attitude exp([theta_b]x),
+    /// theta_b a rotation vector: exact angular rates, R^T a_Ob, R^T g; time integration only,
+    /// docs/large-rotations.md)
+    #[serde(default, skip_serializing_if = "crate::base_kinematics::is_linearised")]
+    #[schemars(extend("x-default" = "linearised"))]
+    pub base_kinematics: BaseKinematics,
     /// array of tables `[[model.bearings]]`, at least one; together they must restrain all five
     /// DOFs
     pub bearings: Vec<BearingConfig>,
@@ -108,7 +133,9 @@ pub struct RigidRotor {
     polar_inertia: f64,
     eccentricity: [f64; 2],
     center_of_mass: [f64; 3],
+    /// Inertial gravity (the base axes at theta_b = 0), m/s^2; zero when off.
     gravity: [f64; 3],
+    kinematics: BaseKinematics,
     speed: f64,
     bearings: Vec<Bearing>,
     /// The bearings as connection elements (station `B_i`, law with `damping_ratio` applied),
@@ -352,6 +379,7 @@ impl RigidRotor {
             eccentricity: config.eccentricity,
             center_of_mass: config.center_of_mass,
             gravity: config.gravity.unwrap_or([0.0; 3]),
+            kinematics: config.base_kinematics,
             speed: units::rpm_to_rad_s(config.speed_rpm),
             nonlinear: connections.is_nonlinear(),
             bearings,
@@ -420,6 +448,33 @@ impl RigidRotor {
         m
     }
 
+    /// The base frame's motion at `t` (base axes) under the model's kinematics.
+    #[inline]
+    fn frame(&self, t: f64) -> FrameMotion {
+        self.kinematics.frame(&self.base(t), &self.gravity)
+    }
+
+    /// The gravity load `m g_b` on rows x, y, z, for gravity `g_b` in base axes (spec 3; the
+    /// load at `theta_b = 0` is `m g`, the static part).
+    #[inline]
+    pub fn gravity_load(&self, g_b: &[f64; 3]) -> [f64; 3] {
+        [self.mass * g_b[0], self.mass * g_b[1], self.mass * g_b[2]]
+    }
+
+    /// The base kinematics option of the model.
+    pub fn base_kinematics(&self) -> BaseKinematics {
+        self.kinematics
+    }
+
+    /// Refuses harmonic loads of a finite base rotation: its loads (gravity `R^T g`, ...) are
+    /// not a finite sum of harmonics.
+    fn check_harmonic_loads(&self, source: &str) -> Result<()> {
+        if self.kinematics == BaseKinematics::Finite && self.has_rotation {
+            return Err(finite_not_harmonic(source));
+        }
+        Ok(())
+    }
+
     /// Disk mass m (kg).
     pub fn mass_kg(&self) -> f64 {
         self.mass
@@ -464,6 +519,16 @@ impl RigidRotor {
         let i = h.dof.index();
         let l = out.push(source, 1, w);
         let (fc, fs) = (&mut l.fc, &mut l.fs);
+        if i >= 3 {
+            // Gravity turning with the base, first order: m (g_b - g) = -m theta_b x g.
+            let mut e = [0.0; 3];
+            e[i - 3] = 1.0;
+            let dg = self.gravity_load(&cross(&e, &self.gravity));
+            for r in 0..3 {
+                fc[r] -= uc * dg[r];
+                fs[r] -= us * dg[r];
+            }
+        }
         if i < 3 {
             // F = -m a_b = m w^2 u  (paper Eq. 42-43 for x).
             fc[i] = m * w * w * uc;
@@ -529,6 +594,10 @@ impl RigidRotor {
         let h = excitation.harmonic(self.speed).ok_or_else(|| {
             Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
         })?;
+        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0
+        {
+            return Err(finite_not_harmonic(source));
+        }
         self.write_base_loads(&h, source, out);
         Ok(())
     }
@@ -557,7 +626,7 @@ impl Model for RigidRotor {
     fn damping(&self, t: f64, out: MatMut<'_, f64>) {
         let mut c = self.c;
         if self.time_varying_terms && self.has_rotation {
-            let w = cross_matrix(&self.base(t).angular_velocity);
+            let w = cross_matrix(&self.frame(t).angular_velocity);
             for i in 0..3 {
                 for j in 0..3 {
                     c[i][j] += 2.0 * self.mass * w[i][j];
@@ -578,7 +647,7 @@ impl Model for RigidRotor {
     fn stiffness(&self, t: f64, out: MatMut<'_, f64>) {
         let mut k = self.k;
         if self.time_varying_terms && self.has_rotation {
-            let b = self.base(t);
+            let b = self.frame(t);
             let a = cross_matrix(&b.angular_acceleration);
             let w = cross_matrix(&b.angular_velocity);
             for i in 0..3 {
@@ -591,21 +660,29 @@ impl Model for RigidRotor {
         write(&k, out);
     }
 
-    /// `F_u(t) + F_b,t(t) + F_b,r(t)` and gravity (spec 3).
+    /// `F_u(t) + F_b,t(t) + F_b,r(t)` and gravity `m g_b` (spec 3; module doc).
     fn forcing(&self, t: f64, out: &mut [f64]) {
         let (m, om) = (self.mass, self.speed);
         let (s, c) = whirl_core::math::sin_cos(om * t);
         let [ea, eb] = self.eccentricity;
         // Unbalance, paper Eq. 32-33.
-        out[0] = m * om * om * (ea * c - eb * s) + m * self.gravity[0];
-        out[1] = m * om * om * (ea * s + eb * c) + m * self.gravity[1];
-        out[2] = m * self.gravity[2];
+        out[0] = m * om * om * (ea * c - eb * s);
+        out[1] = m * om * om * (ea * s + eb * c);
+        out[2] = 0.0;
         out[3] = 0.0;
         out[4] = 0.0;
         if self.excitations.is_empty() {
+            let g = self.gravity_load(&self.gravity);
+            for i in 0..3 {
+                out[i] += g[i];
+            }
             return;
         }
-        let b = self.base(t);
+        let b = self.frame(t);
+        let g = self.gravity_load(&b.gravity);
+        for i in 0..3 {
+            out[i] += g[i];
+        }
         let r0 = &self.center_of_mass;
         let axr = cross(&b.angular_acceleration, r0);
         let wxr = cross(&b.angular_velocity, r0);
@@ -617,23 +694,39 @@ impl Model for RigidRotor {
         let (a, w) = (&b.angular_acceleration, &b.angular_velocity);
         out[3] -= idd * a[0] + om * ipd * w[1];
         out[4] -= idd * a[1] - om * ipd * w[0];
+        if self.kinematics == BaseKinematics::Finite {
+            // Euler's equations of the disk carried along at q = 0 (module doc).
+            out[3] -= (ipd - idd) * w[1] * w[2];
+            out[4] += (ipd - idd) * w[0] * w[2];
+        }
     }
 
     fn is_time_invariant(&self) -> bool {
         !(self.time_varying_terms && self.has_rotation)
     }
 
+    /// The model without D_b, K_b; with finite base kinematics, the linearised model's part
+    /// (its harmonic loads first order in the base angles): the linear time-invariant
+    /// approximation, e.g. for a starting state.
     fn time_invariant_part(&self) -> Box<dyn Model> {
         let mut r = self.clone();
         r.time_varying_terms = false;
+        r.kinematics = BaseKinematics::Linearised;
         Box::new(r)
     }
 
     fn time_varying_note(&self) -> Option<String> {
         (!self.is_time_invariant()).then(|| {
-            "base rotation: the periodic matrices D_b(t) = 2m[w]x and K_b(t) = m([a]x + [w]x[w]x) are \
+            let mut s = "base rotation: the periodic matrices D_b(t) = 2m[w]x and K_b(t) = m([a]x + [w]x[w]x) are \
              dropped (their effect is second order in the base amplitude); loads are kept"
-                .to_string()
+                .to_string();
+            if self.kinematics == BaseKinematics::Finite {
+                s.push_str(
+                    "; base_kinematics = \"finite\" is replaced by the linearised kinematics \
+                     (loads first order in the base angles)",
+                );
+            }
+            s
         })
     }
 
@@ -668,7 +761,8 @@ impl Model for RigidRotor {
     }
 
     fn harmonic_loads_into(&self, loads: &mut Vec<HarmonicLoad>) -> Result<()> {
-        let (m, om) = (self.mass, self.speed);
+        self.check_harmonic_loads("model.base_kinematics")?;
+        let om = self.speed;
         let [ea, eb] = self.eccentricity;
         let mut out = LoadList::new(loads, NDOF);
         if om != 0.0 && (ea != 0.0 || eb != 0.0) {
@@ -676,9 +770,8 @@ impl Model for RigidRotor {
             self.unbalance_load_into(om, &mut l.fc, &mut l.fs);
         }
         if self.gravity.iter().any(|g| *g != 0.0) {
-            let g = self.gravity;
             let l = out.push("gravity", 0, 0.0);
-            l.fc[..3].copy_from_slice(&[m * g[0], m * g[1], m * g[2]]);
+            l.fc[..3].copy_from_slice(&self.gravity_load(&self.gravity));
         }
         for (i, e) in self.excitations.iter().enumerate() {
             // Force excitations are applied by `whirl_core::forced::Forced`.
@@ -809,6 +902,17 @@ impl Model for RigidRotor {
             )),
         }
     }
+}
+
+/// The error of a frequency-domain request on a finite base rotation, naming `source`.
+pub(crate) fn finite_not_harmonic(source: &str) -> Error {
+    Error::not_applicable(
+        source,
+        "base_kinematics = \"finite\": the loads of a finite base rotation (gravity R^T g, R^T a_Ob) \
+         are not a finite sum of harmonics, so frequency-domain analyses (harmonic response, \
+         harmonic balance, the linear steady state) do not apply; integrate in time, or use \
+         base_kinematics = \"linearised\"",
+    )
 }
 
 impl Rotor for RigidRotor {

@@ -24,6 +24,14 @@
 //! in spirit: to round-off). The first-order loads equal `-M T [a_b; a] - G T_r w`, `T` the
 //! nodal rigid-body field of the base (exactly represented by the elements' shape functions).
 //!
+//! Gravity turns with the base: the config's `gravity` is inertial (base axes at
+//! `theta_b = 0`), its load `M T g` at rest is the model's static gravity load, and these terms
+//! add `M T (g_b - g)` with `g_b = g - theta_b x g` (linearised) or `R^T g` (finite).
+//! `base_kinematics` ([`BaseKinematics`], `docs/large-rotations.md`) gives `a_b`, `w`, `a`, `g_b`
+//! to first order in the base angles or exactly for the finite rotation `R = exp([theta_b]x)`;
+//! with finite kinematics the rotational load also has the exact `w_z` terms of the disks'
+//! and sections' Euler equations, `-(int (rho I_p - rho I_d) N_r^T (w_y, -w_x) ds) w_z`.
+//!
 //! Dropped, as in the rigid rotor (spec 3): terms of second order in the base motion times q in
 //! the tilt rows (base yaw rate coupling the tilts and the spin), the change of spin speed by
 //! `w_z`. Without axial DOFs (`axial = false`) the z rows do not exist: the axial loads and the
@@ -35,6 +43,7 @@
 //! the cubic shape functions) and evaluates loads and matrices without allocating.
 
 use super::assembly::Layout;
+use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use super::disk::{Disk, PointMass};
 use super::element::ShaftElement;
 use std::collections::BTreeMap;
@@ -163,6 +172,9 @@ pub struct BaseMotionTerms {
     /// False once [`BaseMotionTerms::drop_time_varying`] has dropped D_b, K_b.
     time_varying_terms: bool,
     has_rotation: bool,
+    kinematics: BaseKinematics,
+    /// Inertial gravity (m/s^2; zero when off): the terms add the turning part `M T (g_b - g)`.
+    gravity: [f64; 3],
 }
 
 /// Accumulates the integrals over mass points.
@@ -391,9 +403,23 @@ impl BaseMotionTerms {
             excitations: excitations.to_vec(),
             time_varying_terms: true,
             has_rotation: false,
+            kinematics: BaseKinematics::Linearised,
+            gravity: [0.0; 3],
         };
         terms.has_rotation = terms.base_rotates();
         Ok(terms)
+    }
+
+    /// Sets the base kinematics and the inertial gravity vector (m/s^2, zero when off) whose
+    /// turning part `M T (g_b - g)` these terms add (module doc).
+    pub fn set_frame(&mut self, kinematics: BaseKinematics, gravity: [f64; 3]) {
+        self.kinematics = kinematics;
+        self.gravity = gravity;
+    }
+
+    /// The base kinematics option.
+    pub fn kinematics(&self) -> BaseKinematics {
+        self.kinematics
     }
 
     /// The attached excitations, in config order.
@@ -419,18 +445,27 @@ impl BaseMotionTerms {
         self.time_varying_terms && self.has_rotation
     }
 
-    /// Drops D_b and K_b (for [`whirl_core::Model::time_invariant_part`]); loads are kept.
+    /// Drops D_b and K_b (for [`whirl_core::Model::time_invariant_part`]); loads are kept,
+    /// and finite kinematics become linearised (loads first order in the base angles).
     pub fn drop_time_varying(&mut self) {
         self.time_varying_terms = false;
+        self.kinematics = BaseKinematics::Linearised;
     }
 
     /// What [`BaseMotionTerms::drop_time_varying`] drops, when something is dropped.
     pub fn time_varying_note(&self) -> Option<String> {
         self.is_time_varying().then(|| {
-            "base rotation: the periodic matrices D_b(t) = 2 sum [w]x_ij M_ij and K_b(t) = \
+            let mut s = "base rotation: the periodic matrices D_b(t) = 2 sum [w]x_ij M_ij and K_b(t) = \
              sum ([a]x + [w]x[w]x)_ij M_ij are dropped (their effect is second order in the \
              base amplitude); loads are kept"
-                .to_string()
+                .to_string();
+            if self.kinematics == BaseKinematics::Finite {
+                s.push_str(
+                    "; base_kinematics = \"finite\" is replaced by the linearised kinematics \
+                     (loads first order in the base angles)",
+                );
+            }
+            s
         })
     }
 
@@ -444,17 +479,27 @@ impl BaseMotionTerms {
         m
     }
 
-    /// Adds the base loads `F_b(t)` at spin speed `speed` to `out` (length ndof).
+    /// The base frame's motion at `t` (base axes) under the kinematics option.
+    #[inline]
+    pub fn frame(&self, t: f64, speed: f64) -> FrameMotion {
+        self.kinematics.frame(&self.base(t, speed), &self.gravity)
+    }
+
+    /// Adds the base loads `F_b(t)` at spin speed `speed` to `out` (length ndof), with the
+    /// turning part of gravity `M T (g_b - g)`.
     pub fn add_forcing(&self, t: f64, speed: f64, out: &mut [f64]) {
         if self.excitations.iter().all(|e| e.force().is_some()) {
             return;
         }
-        let b = self.base(t, speed);
-        let (a, w, ab) = (
-            &b.angular_acceleration,
-            &b.angular_velocity,
-            &b.acceleration,
-        );
+        let b = self.frame(t, speed);
+        let (a, w) = (&b.angular_acceleration, &b.angular_velocity);
+        // a_b - (g_b - g): gravity's turning part acts as a base acceleration.
+        let ab = [
+            b.acceleration[0] - (b.gravity[0] - self.gravity[0]),
+            b.acceleration[1] - (b.gravity[1] - self.gravity[1]),
+            b.acceleration[2] - (b.gravity[2] - self.gravity[2]),
+        ];
+        let finite = self.kinematics == BaseKinematics::Finite;
         // -int rho A N^T ([a]x r0 + [w]x[w]x r0).
         let mut s = cross_matrix(a);
         let ww = cross_squared(w);
@@ -469,6 +514,10 @@ impl BaseMotionTerms {
             f += contract(&s, &self.int.rc[k]);
             f += self.int.rr[k][0] * a[0] + self.int.rr[k][1] * a[1];
             f += speed * (self.int.rp[k][0] * w[1] - self.int.rp[k][1] * w[0]);
+            if finite {
+                let (rp, rr) = (&self.int.rp[k], &self.int.rr[k]);
+                f += w[2] * ((rp[0] - rr[0]) * w[1] - (rp[1] - rr[1]) * w[0]);
+            }
             *o -= f;
         }
     }
@@ -479,7 +528,7 @@ impl BaseMotionTerms {
         if !self.is_time_varying() {
             return;
         }
-        let w = cross_matrix(&self.base(t, speed).angular_velocity);
+        let w = cross_matrix(&self.frame(t, speed).angular_velocity);
         for (k, l, m) in &self.int.pairs {
             out.add_at(*k, *l, 2.0 * contract(&w, m));
         }
@@ -490,7 +539,7 @@ impl BaseMotionTerms {
         if !self.is_time_varying() {
             return;
         }
-        let b = self.base(t, speed);
+        let b = self.frame(t, speed);
         let mut s = cross_matrix(&b.angular_acceleration);
         let ww = cross_squared(&b.angular_velocity);
         for i in 0..3 {
@@ -506,6 +555,9 @@ impl BaseMotionTerms {
     /// Pushes the harmonic loads of every attached base excitation onto `out` (force
     /// excitations are the `Forced` wrapper's), named `excitations[i]`.
     pub fn push_loads(&self, speed: f64, out: &mut LoadList) -> Result<()> {
+        if self.kinematics == BaseKinematics::Finite && self.has_rotation {
+            return Err(crate::rigid_rotor::finite_not_harmonic("model.base_kinematics"));
+        }
         for (i, e) in self.excitations.iter().enumerate() {
             if e.force().is_none() {
                 self.push_excitation_loads(e.as_ref(), speed, &excitation_field(i), out)?;
@@ -528,6 +580,10 @@ impl BaseMotionTerms {
         let h = excitation.harmonic(speed).ok_or_else(|| {
             Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
         })?;
+        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0
+        {
+            return Err(crate::rigid_rotor::finite_not_harmonic(source));
+        }
         self.push_harmonic(&h, speed, source, out);
         Ok(())
     }
@@ -553,7 +609,11 @@ impl BaseMotionTerms {
         let mut e = [0.0; 3];
         e[d] = 1.0;
         let ex = cross_matrix(&e);
+        // Gravity turning with the base, first order: M T (g_b - g) = -u M T (e x g).
+        let exg = crate::base_kinematics::cross(&e, &self.gravity);
         for k in 0..self.ndof {
+            let ra = &self.int.ra[k];
+            let fg = -(ra[0] * exg[0] + ra[1] * exg[1] + ra[2] * exg[2]);
             // Per unit angular acceleration: [e]x r0 and the rotary inertia.
             let mut fa = contract(&ex, &self.int.rc[k]);
             if d < 2 {
@@ -565,8 +625,8 @@ impl BaseMotionTerms {
                 1 => speed * self.int.rp[k][0],
                 _ => 0.0,
             };
-            l.fc[k] = -(acc_c * fa + vel_c * fv);
-            l.fs[k] = -(acc_s * fa + vel_s * fv);
+            l.fc[k] = -(acc_c * fa + vel_c * fv) + uc * fg;
+            l.fs[k] = -(acc_s * fa + vel_s * fv) + us * fg;
         }
         // Centripetal: [w]x[w]x = W^2 cos^2(w t + p) (e e^T - I), W = A w,
         // cos^2 = (1 + cos(2 w t + 2 p)) / 2.

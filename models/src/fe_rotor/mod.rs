@@ -208,10 +208,18 @@ pub struct FeRotorConfig {
     #[serde(default)]
     #[schemars(extend("x-default" = "false"))]
     pub axial: bool,
-    /// gravity vector, a static load M g on every node's translations, e.g. [0.0, -9.81, 0.0]
+    /// gravity vector, fixed in inertial space: its components in base axes at theta_b = 0,
+    /// e.g. [0.0, -9.81, 0.0]; a load M g on every node's translations that turns with the base
+    /// (base axes: g - theta_b x g linearised, R^T g finite; docs/large-rotations.md)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-unit" = "m/s^2", "x-default" = "none (off)"))]
     pub gravity: Option<[f64; 3]>,
+    /// "linearised" (small base angles, spec 3) or "finite" (base attitude exp([theta_b]x),
+    /// theta_b a rotation vector: exact angular rates, R^T a_Ob, R^T g; time integration only,
+    /// docs/large-rotations.md)
+    #[serde(default, skip_serializing_if = "crate::base_kinematics::is_linearised")]
+    #[schemars(extend("x-default" = "linearised"))]
+    pub base_kinematics: crate::base_kinematics::BaseKinematics,
     /// array of tables `[[model.shaft]]`: the segments from the left end; node 0 at the first
     /// one's start, node i+1 at the end of element i
     pub shaft: Vec<SegmentConfig>,
@@ -747,7 +755,7 @@ impl FeRotor {
             .collect();
         nonlinear_dofs.sort_unstable();
         nonlinear_dofs.dedup();
-        let base = base_motion::BaseMotionTerms::new(
+        let mut base = base_motion::BaseMotionTerms::new(
             &base_motion::mass_data(
                 &layout,
                 &elements,
@@ -758,6 +766,7 @@ impl FeRotor {
             ),
             excitations,
         )?;
+        base.set_frame(config.base_kinematics, config.gravity.unwrap_or([0.0; 3]));
         let mut rotor = FeRotor {
             layout,
             dof_names: layout.dof_names(),
