@@ -1436,6 +1436,97 @@ mod tests {
         assert!((f[0] - f0[0] - 5670.0 * 2e-4 * wb * wb * (wb * t).sin()).abs() < 1e-9);
     }
 
+    fn with_gravity(kinematics: &str, exc: &[Box<dyn Excitation>]) -> RigidRotor {
+        let src = PAPER.replace(
+            "speed_rpm = 1000.0\n",
+            &format!(
+                "speed_rpm = 1000.0\ngravity = [0.3, -9.81, 0.7]\nbase_kinematics = \"{kinematics}\"\n"
+            ),
+        );
+        let cfg: RigidRotorConfig = toml::from_str(&src).unwrap();
+        RigidRotor::new(&cfg, exc).unwrap()
+    }
+
+    /// Gravity turns with the base: with the linearised kinematics the harmonic loads (the
+    /// first-order `-m theta_b x g` at 1x) still sum to the time-domain forcing for every base
+    /// DOF, and the forcing's turning part is `-m theta_b(t) x g` exactly (spec 3).
+    #[test]
+    fn turning_gravity_harmonic_loads_equal_time_forcing() {
+        let g = [0.3, -9.81, 0.7];
+        for dof in whirl_core::BaseDof::ALL {
+            let r = with_gravity("linearised", &[base(dof, 2e-3, 0.4)]);
+            let mut plain = r.clone();
+            plain.gravity = [0.0; 3];
+            let loads = r.harmonic_loads().unwrap();
+            let (mut f, mut fp) = ([0.0; NDOF], [0.0; NDOF]);
+            for k in 0..13 {
+                let t = 0.0173 * k as f64;
+                r.forcing(t, &mut f);
+                for i in 0..NDOF {
+                    let h: f64 = loads
+                        .iter()
+                        .map(|l| l.fc[i] * (l.omega * t).cos() + l.fs[i] * (l.omega * t).sin())
+                        .sum();
+                    assert!((h - f[i]).abs() < 1e-9 * (1.0 + f[i].abs()), "{dof:?} {i} {t}");
+                }
+                plain.forcing(t, &mut fp);
+                let txg = cross(&r.base(t).rotation, &g);
+                for i in 0..NDOF {
+                    let want = if i < 3 { 5670.0 * (g[i] - txg[i]) } else { 0.0 };
+                    assert!((f[i] - fp[i] - want).abs() < 1e-9 * want.abs().max(1.0), "{dof:?} {i}");
+                }
+            }
+        }
+    }
+
+    /// Finite kinematics: the harmonic loads of a rotating base are refused naming the field; at
+    /// a 20 degree roll about x the gravity load is `m R^T g` (closed form), the loads otherwise
+    /// those of the linearised model (rotation about one axis: exact rates either way); and
+    /// without rotation, or at small angles, the two options agree.
+    #[test]
+    fn finite_kinematics_turn_gravity_exactly() {
+        let th0 = 20f64.to_radians();
+        let roll = [base(whirl_core::BaseDof::RotationX, th0, 0.0)];
+        let f = with_gravity("finite", &roll);
+        let e = f.harmonic_loads().unwrap_err().to_string();
+        assert!(e.starts_with("model.base_kinematics") && e.contains("finite"), "{e}");
+        let e = f
+            .excitation_loads(f.excitations()[0].as_ref(), "excitations[0]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("excitations[0]"), "{e}");
+        // The time-invariant part is the linearised one and has loads.
+        assert!(f.time_invariant_part().harmonic_loads().is_ok());
+        assert!(f.time_varying_note().unwrap().contains("linearised"));
+        let l = with_gravity("linearised", &roll);
+        let g = [0.3, -9.81, 0.7];
+        for t in [0.0, 0.11, 0.27, 0.5] {
+            let th = f.base(t).rotation[0];
+            let (c, s) = (th.cos(), th.sin());
+            // R^T g for R the rotation about x by th.
+            let gb = [g[0], c * g[1] + s * g[2], -s * g[1] + c * g[2]];
+            let (mut ff, mut fl) = ([0.0; NDOF], [0.0; NDOF]);
+            f.forcing(t, &mut ff);
+            l.forcing(t, &mut fl);
+            let glin = [g[0], g[1] - th * g[2], g[2] + th * g[1]];
+            for i in 0..3 {
+                let d = ff[i] - fl[i] - 5670.0 * (gb[i] - glin[i]);
+                assert!(d.abs() < 1e-8, "t {t} row {i}: {d}");
+            }
+            assert_eq!((ff[3], ff[4]), (fl[3], fl[4]));
+            assert_eq!(mat(|o| f.stiffness(t, o)), mat(|o| l.stiffness(t, o)));
+            assert_eq!(mat(|o| f.damping(t, o)), mat(|o| l.damping(t, o)));
+        }
+        // No rotation: the same model.
+        let tr = [base(whirl_core::BaseDof::TranslationY, 1e-4, 0.3)];
+        let (a, b) = (with_gravity("finite", &tr), with_gravity("linearised", &tr));
+        assert_eq!(a.harmonic_loads().unwrap(), b.harmonic_loads().unwrap());
+        let (mut fa, mut fb) = ([0.0; NDOF], [0.0; NDOF]);
+        a.forcing(0.3, &mut fa);
+        b.forcing(0.3, &mut fb);
+        assert_eq!(fa, fb);
+    }
+
     /// Loads written into a reused list (left longer, with other names and values, by another
     /// model) equal a fresh list: the in-place writer leaves nothing stale, whether the list
     /// grows or shrinks (5, 2 and 1 loads: a base rotation with its centripetal 0x and 2x loads

@@ -73,7 +73,8 @@ impl RapierCrosscheck {
                 ),
             ));
         }
-        let x0 = linear_steady_state(model, 0.0)?;
+        // The LTI part's steady state (for finite base kinematics, the linearised model's).
+        let x0 = linear_steady_state(model.time_invariant_part().as_ref(), 0.0)?;
         let mut initial = State {
             q: [0.0; NDOF],
             qd: [0.0; NDOF],

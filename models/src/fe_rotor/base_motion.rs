@@ -1145,9 +1145,14 @@ mod tests {
     #[test]
     fn harmonic_loads_equal_time_forcing() {
         let data = one_element(0.3, true);
-        for dof in BaseDof::ALL {
+        for (dof, gravity) in BaseDof::ALL
+            .iter()
+            .flat_map(|d| [(*d, [0.0; 3]), (*d, [0.3, -9.81, 0.7])])
+        {
             let e = base(dof, 2e-3, 0.4, 0.5);
-            let terms = BaseMotionTerms::new(&data, std::slice::from_ref(&e)).unwrap();
+            let mut terms = BaseMotionTerms::new(&data, std::slice::from_ref(&e)).unwrap();
+            // Gravity turning with the base (first order) is among the loads.
+            terms.set_frame(BaseKinematics::Linearised, gravity);
             let speed = 150.0;
             let mut loads = Vec::new();
             let mut list = LoadList::new(&mut loads, 10);
@@ -1172,6 +1177,52 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A lumped disk's finite-kinematics forcing at a 20 degree roll about x (gravity on)
+    /// equals the rigid rotor's minus its static gravity `m g` (the FE rotor's constant
+    /// gravity load is apart): `m (R^T g - g)` turned, the rest as the spec writes it; and the
+    /// finite option refuses harmonic loads of a rotating base, naming the field.
+    #[test]
+    fn finite_lumped_mass_equals_the_rigid_rotor() {
+        let g = [0.3, -9.81, 0.7];
+        let e = base(BaseDof::RotationX, 20f64.to_radians(), 0.4, 0.5);
+        let mut terms = BaseMotionTerms::new(&lumped_disk(), std::slice::from_ref(&e)).unwrap();
+        terms.set_frame(BaseKinematics::Finite, g);
+        let src = format!(
+            "mass = 5670.0\ndiametral_inertia = 3550.0\npolar_inertia = 7100.0\n\
+             center_of_mass = [0.01, -0.02, 0.33]\nspeed_rpm = {}\ngravity = {g:?}\n\
+             base_kinematics = \"finite\"\n[[bearings]]\nname = \"b\"\nposition = 0.0\n\
+             law = {{ type = \"linear\", k = [1.0e8, 1.0e8, 1.0e8] }}\n\
+             [[bearings]]\nname = \"c\"\nposition = 0.5\n\
+             law = {{ type = \"linear\", k = [1.0e8, 1.0e8, 1.0e8] }}\n",
+            150.0 * 60.0 / (2.0 * std::f64::consts::PI)
+        );
+        let cfg: crate::RigidRotorConfig = toml::from_str(&src).unwrap();
+        let rigid = crate::RigidRotor::new(&cfg, std::slice::from_ref(&e)).unwrap();
+        let speed = rigid.speed();
+        for t in [0.0, 0.05, 0.21] {
+            let mut f = [0.0; 5];
+            terms.add_forcing(t, speed, &mut f);
+            let mut r = [0.0; 5];
+            whirl_core::Model::forcing(&rigid, t, &mut r);
+            let mut ru = [0.0; 5];
+            // The rigid rotor's static gravity: the same rotor on a still base.
+            let still = crate::RigidRotor::new(&cfg, &[]).unwrap();
+            whirl_core::Model::forcing(&still, t, &mut ru);
+            for i in 0..5 {
+                let want = r[i] - ru[i];
+                assert!(
+                    (f[i] - want).abs() < 1e-9 * want.abs().max(1.0),
+                    "t {t} dof {i}: {} vs {want}",
+                    f[i]
+                );
+            }
+        }
+        let mut loads = Vec::new();
+        let mut list = LoadList::new(&mut loads, 5);
+        let err = terms.push_loads(speed, &mut list).unwrap_err().to_string();
+        assert!(err.starts_with("model.base_kinematics"), "{err}");
     }
 
     /// In-place moves equal a rebuild; bad input is refused naming the field.

@@ -437,7 +437,9 @@ pub fn crosscheck(
         }
     };
     let mut tones: Vec<f64> = Vec::new();
-    for l in model.harmonic_loads()? {
+    // The tones of the linear time-invariant part (for finite base kinematics, whose loads are
+    // not harmonic, those of the linearised model: the same frequencies to first order).
+    for l in model.time_invariant_part().harmonic_loads()? {
         if l.omega > 0.0 && !tones.iter().any(|t| (t - l.omega).abs() < 1e-9 * l.omega) {
             tones.push(l.omega);
         }
@@ -468,6 +470,9 @@ pub fn crosscheck(
         names.push(format!("{}.y", b.name));
     }
     let mut selected: Option<Vec<(usize, f64)>> = None;
+    // Signals the ODE model keeps exactly at rest (a rotor that neither spins nor is moved in
+    // that direction): no relative difference exists; left out, with a note.
+    let mut at_rest: Option<Vec<bool>> = None;
     let mut measured: Vec<Measured> = Vec::new();
     let mut notes: Vec<String> = Vec::new();
     for &dt in &params.dts {
@@ -494,6 +499,22 @@ pub fn crosscheck(
             q: oq,
         };
         let (os, rs) = (signals(&oh), signals(&rh));
+        let rest = at_rest.get_or_insert_with(|| {
+            let r: Vec<bool> = os.iter().map(|x| x.iter().all(|v| *v == 0.0)).collect();
+            let names_at_rest: Vec<&str> = names
+                .iter()
+                .zip(&r)
+                .filter(|(_, z)| **z)
+                .map(|(n, _)| n.as_str())
+                .collect();
+            if !names_at_rest.is_empty() {
+                notes.push(format!(
+                    "not compared: {} (identically zero in the ODE model)",
+                    names_at_rest.join(", ")
+                ));
+            }
+            r
+        });
         let sel = selected.get_or_insert_with(|| {
             let mut v = Vec::new();
             for (i, x) in os.iter().enumerate() {
@@ -511,7 +532,7 @@ pub fn crosscheck(
             v
         });
         let mut rows = Vec::new();
-        for i in 0..os.len() {
+        for i in (0..os.len()).filter(|i| !rest[*i]) {
             let (o, r) = (half_range(&os[i]), half_range(&rs[i]));
             rows.push((
                 format!("{} half-range", names[i]),
@@ -548,7 +569,7 @@ pub fn crosscheck(
                 rel(fo, fr),
             ));
         }
-        for i in 0..os.len() {
+        for i in (0..os.len()).filter(|i| !rest[*i]) {
             let diff: Vec<f64> = os[i].iter().zip(&rs[i]).map(|(a, b)| b - a).collect();
             let ro = rms(&os[i]);
             rows.push((
@@ -606,7 +627,8 @@ pub fn crosscheck(
     if nested {
         let stride = ratio.round() as usize;
         let mut worst: f64 = 0.0;
-        for i in 0..c.ode_signals.len() {
+        let rest = at_rest.as_deref().unwrap_or(&[]);
+        for i in (0..c.ode_signals.len()).filter(|i| !rest.get(*i).copied().unwrap_or(false)) {
             let ode = &c.ode_signals[i];
             let x0: Vec<f64> = (0..ode.len())
                 .map(|j| {
