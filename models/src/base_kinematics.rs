@@ -151,11 +151,7 @@ fn right_jacobian(theta: &[f64; 3], a: f64, b: f64, v: &[f64; 3]) -> [f64; 3] {
 
 /// The exact frame of the rotation vector `b.rotation` (module doc).
 fn finite_frame(b: &BaseMotion, gravity: &[f64; 3]) -> FrameMotion {
-    let (th, thd, thdd) = (
-        &b.rotation,
-        &b.angular_velocity,
-        &b.angular_acceleration,
-    );
+    let (th, thd, thdd) = (&b.rotation, &b.angular_velocity, &b.angular_acceleration);
     let (ca, cb, da, db) = jacobian_coefficients(dot(th, th));
     let w = right_jacobian(th, ca, cb, thd);
     let jdd = right_jacobian(th, ca, cb, thdd);
@@ -223,15 +219,27 @@ mod tests {
             };
             let w = omega_at(t);
             for i in 0..3 {
-                assert!((f.angular_velocity[i] - w[i]).abs() < 1e-8, "t {t}: {:?} {w:?}", f.angular_velocity);
+                assert!(
+                    (f.angular_velocity[i] - w[i]).abs() < 1e-8,
+                    "t {t}: {:?} {w:?}",
+                    f.angular_velocity
+                );
             }
             let (wp, wm) = (
-                BaseKinematics::Finite.frame(&motion(t + h), &[0.0; 3]).angular_velocity,
-                BaseKinematics::Finite.frame(&motion(t - h), &[0.0; 3]).angular_velocity,
+                BaseKinematics::Finite
+                    .frame(&motion(t + h), &[0.0; 3])
+                    .angular_velocity,
+                BaseKinematics::Finite
+                    .frame(&motion(t - h), &[0.0; 3])
+                    .angular_velocity,
             );
             for i in 0..3 {
                 let a = (wp[i] - wm[i]) / (2.0 * h);
-                assert!((f.angular_acceleration[i] - a).abs() < 1e-8, "t {t}: {:?} {a}", f.angular_acceleration);
+                assert!(
+                    (f.angular_acceleration[i] - a).abs() < 1e-8,
+                    "t {t}: {:?} {a}",
+                    f.angular_acceleration
+                );
             }
         }
     }
@@ -250,7 +258,11 @@ mod tests {
         let g = [0.0, -9.81, 0.0];
         for eps in [1e-3, 1e-4] {
             let mut b = motion(0.8);
-            for v in [&mut b.rotation, &mut b.angular_velocity, &mut b.angular_acceleration] {
+            for v in [
+                &mut b.rotation,
+                &mut b.angular_velocity,
+                &mut b.angular_acceleration,
+            ] {
                 v.iter_mut().for_each(|x| *x *= eps);
             }
             b.acceleration = [0.1, 0.2, -0.3];
@@ -260,8 +272,14 @@ mod tests {
             );
             for i in 0..3 {
                 // Second order: |theta|^2 g, |theta| |a_Ob|, |theta| |theta'|.
-                assert!((l.gravity[i] - f.gravity[i]).abs() < 10.0 * eps * eps, "{l:?} {f:?}");
-                assert!((l.acceleration[i] - f.acceleration[i]).abs() < 1.0 * eps, "{l:?} {f:?}");
+                assert!(
+                    (l.gravity[i] - f.gravity[i]).abs() < 10.0 * eps * eps,
+                    "{l:?} {f:?}"
+                );
+                assert!(
+                    (l.acceleration[i] - f.acceleration[i]).abs() < 1.0 * eps,
+                    "{l:?} {f:?}"
+                );
                 assert!((l.angular_velocity[i] - f.angular_velocity[i]).abs() < 5.0 * eps * eps);
             }
         }
@@ -287,7 +305,11 @@ mod tests {
         let acc = [0.0, th.cos(), -th.sin()];
         for i in 0..3 {
             assert!((f.gravity[i] - want[i]).abs() < 1e-14, "{:?}", f.gravity);
-            assert!((f.acceleration[i] - acc[i]).abs() < 1e-15, "{:?}", f.acceleration);
+            assert!(
+                (f.acceleration[i] - acc[i]).abs() < 1e-15,
+                "{:?}",
+                f.acceleration
+            );
         }
         let l = BaseKinematics::Linearised.frame(&b, &g);
         assert_eq!(l.gravity, [0.0, -9.81, 9.81 * th]);

@@ -44,10 +44,10 @@
 //! rates times the tilts, `Idd w^2 theta`, 1e-5 of the tilt stiffness at a ship's 20 degree
 //! roll), and the change of the spin speed by `w_z`.
 
+use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use faer::reborrow::ReborrowMut;
 use faer::MatMut;
 use serde::{Deserialize, Serialize};
-use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
     excitation_field, units, BaseMotion, BearingLaw, BearingStiffness, Connection, Connections,
@@ -594,8 +594,7 @@ impl RigidRotor {
         let h = excitation.harmonic(self.speed).ok_or_else(|| {
             Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
         })?;
-        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0
-        {
+        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0 {
             return Err(finite_not_harmonic(source));
         }
         self.write_base_loads(&h, source, out);
@@ -1467,13 +1466,19 @@ mod tests {
                         .iter()
                         .map(|l| l.fc[i] * (l.omega * t).cos() + l.fs[i] * (l.omega * t).sin())
                         .sum();
-                    assert!((h - f[i]).abs() < 1e-9 * (1.0 + f[i].abs()), "{dof:?} {i} {t}");
+                    assert!(
+                        (h - f[i]).abs() < 1e-9 * (1.0 + f[i].abs()),
+                        "{dof:?} {i} {t}"
+                    );
                 }
                 plain.forcing(t, &mut fp);
                 let txg = cross(&r.base(t).rotation, &g);
                 for i in 0..NDOF {
                     let want = if i < 3 { 5670.0 * (g[i] - txg[i]) } else { 0.0 };
-                    assert!((f[i] - fp[i] - want).abs() < 1e-9 * want.abs().max(1.0), "{dof:?} {i}");
+                    assert!(
+                        (f[i] - fp[i] - want).abs() < 1e-9 * want.abs().max(1.0),
+                        "{dof:?} {i}"
+                    );
                 }
             }
         }
@@ -1489,7 +1494,10 @@ mod tests {
         let roll = [base(whirl_core::BaseDof::RotationX, th0, 0.0)];
         let f = with_gravity("finite", &roll);
         let e = f.harmonic_loads().unwrap_err().to_string();
-        assert!(e.starts_with("model.base_kinematics") && e.contains("finite"), "{e}");
+        assert!(
+            e.starts_with("model.base_kinematics") && e.contains("finite"),
+            "{e}"
+        );
         let e = f
             .excitation_loads(f.excitations()[0].as_ref(), "excitations[0]")
             .unwrap_err()

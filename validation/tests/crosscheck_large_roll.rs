@@ -1,6 +1,6 @@
 //! Rapier cross-check at a large base rotation (issue 16 item 5,
-//! `examples/crosscheck_large_roll.toml`): the paper's rotor (Table 1, zeta = 0.005, 1000 rpm,
-//! its unbalance) on a base rolling 20 degrees about Xb at 0.5 Hz, gravity (0, -9.81, 0) on.
+//! `examples/crosscheck_large_roll.toml`): the paper's rotor (Table 1, zeta = 0.005, not
+//! spinning) on a base rolling 20 degrees about Xb at 0.5 Hz, gravity (0, -9.81, 0) on.
 //!
 //! Rapier poses the base exactly (`exp([theta_b]x)`) and applies gravity in inertial axes; it
 //! knows nothing of either kinematics option. The same case is run with the ODE model's
@@ -9,11 +9,11 @@
 //! state, the linearised model's linear steady state at t = 0 (theta_b(0) = 0, so the two
 //! models' loads agree there). The linearised model misses `m g (1 - cos theta_b)` in y
 //! (6 % of the gravity sag at 20 degrees) and `m g (theta_b - sin theta_b)` in z: an error of
-//! second order in the angle, in the y signals; the finite one should agree with rapier as
-//! the small-angle cross-checks do (a few 1e-3 after the dt -> 0 extrapolation).
+//! second order in the angle, in the y signals (x stays at rest and is not compared); the
+//! finite one should agree with rapier as the small-angle cross-checks do.
 
-use whirl_core::solver::{integrate, Sampler};
 use whirl_core::solver::time_response::linear_steady_state;
+use whirl_core::solver::{integrate, Sampler};
 use whirl_core::{Model, Result};
 use whirl_solvers::Dopri5Params;
 use whirl_validation::rapier::{ClosureReference, CrosscheckCase, CrosscheckReport, State};
@@ -42,7 +42,14 @@ fn dopri5_history(
     };
     let x0: Vec<f64> = initial.q.iter().chain(&initial.qd).copied().collect();
     let mut sampler = Sampler::new(times[1..].to_vec());
-    integrate(&solver, model, 0.0, &x0, *times.last().unwrap(), &mut [&mut sampler])?;
+    integrate(
+        &solver,
+        model,
+        0.0,
+        &x0,
+        *times.last().unwrap(),
+        &mut [&mut sampler],
+    )?;
     for x in &sampler.states {
         let mut q = [0.0; N];
         q.copy_from_slice(&x[..N]);
@@ -82,15 +89,22 @@ fn linearised(config: &str) -> String {
     s
 }
 
-/// The largest extrapolated relative difference among the rows whose name starts with one of
-/// `prefixes` (amplitudes and RMS).
-fn worst(r: &CrosscheckReport, prefixes: &[&str]) -> f64 {
-    r.rows_at(0.0)
-        .filter(|row| row.kind != whirl_validation::rapier::Quantity::Frequency)
-        .filter(|row| prefixes.iter().any(|p| row.quantity.starts_with(p)))
-        .fold(0.0f64, |m, row| m.max(row.relative_difference))
+/// The linearised model's RMS history difference at a `degrees` roll, two coarse dts (its
+/// difference from rapier is the model's, not the step's: it does not change with dt).
+fn linearised_rms_at(degrees: f64) -> f64 {
+    let text = linearised(CONFIG)
+        .replace(
+            "amplitude = 0.3490658503988659",
+            &format!("amplitude = {:?}", degrees.to_radians()),
+        )
+        .replace("dts = [2.0e-4, 1.0e-4, 5.0e-5]", "dts = [2.0e-4, 1.0e-4]");
+    assert!(text.contains("dts = [2.0e-4, 1.0e-4]") && !text.contains("0.3490658503988659"));
+    *run(&text).summary.rms_relative_difference.last().unwrap()
 }
 
+/// 20 degrees at 0.5 Hz, rapier extrapolated to dt -> 0 (measured: finite 3.4e-4 amplitudes,
+/// 2.9e-5 RMS, order 1.00; linearised 1.19 (disk.y half-range: the 2x tone of the turning
+/// gravity is missing), 3.7e-2 RMS, and 9.3e-3 RMS at 10 degrees: theta^2).
 #[test]
 fn finite_kinematics_agree_with_rapier_at_20_degrees_the_linearised_do_not() {
     let finite = run(CONFIG);
@@ -98,15 +112,18 @@ fn finite_kinematics_agree_with_rapier_at_20_degrees_the_linearised_do_not() {
     let lin = run(&linearised(CONFIG));
     println!("linearised:\n{}", lin.table());
     let (f, l) = (&finite.summary, &lin.summary);
-    let y = ["disk.y", "left.y", "right.y"];
-    let (fy, ly) = (worst(&finite, &y), worst(&lin, &y));
+    let (f_rms, l_rms) = (
+        *f.rms_relative_difference.last().unwrap(),
+        *l.rms_relative_difference.last().unwrap(),
+    );
+    let l_rms_10 = linearised_rms_at(10.0);
     println!(
         "20 deg roll, extrapolated to dt -> 0: max relative amplitude error {:.3e} (finite), \
-         {:.3e} (linearised); RMS history difference {:.3e}, {:.3e}; y signals {fy:.3e}, {ly:.3e}",
+         {:.3e} (linearised); RMS history difference {f_rms:.3e} (finite), {l_rms:.3e} \
+         (linearised), {l_rms_10:.3e} (linearised at 10 deg; ratio {:.2})",
         f.max_relative_error,
         l.max_relative_error,
-        f.rms_relative_difference.last().unwrap(),
-        l.rms_relative_difference.last().unwrap(),
+        l_rms / l_rms_10
     );
     if let Ok(path) = std::env::var("WHIRL_LARGE_ROLL_CSV") {
         // Time histories for the plot in docs/large-rotations.md (rapier at the finest dt).
@@ -128,10 +145,14 @@ fn finite_kinematics_agree_with_rapier_at_20_degrees_the_linearised_do_not() {
         }
         std::fs::write(path, s).unwrap();
     }
-    assert!(f.max_relative_error < 5e-3, "{f:?}");
-    assert!(*f.rms_relative_difference.last().unwrap() < 5e-3, "{f:?}");
+    // The finite kinematics agree with rapier as the small-angle cross-checks do.
+    assert!(f.max_relative_error < 2e-3, "{f:?}");
+    assert!(f_rms < 5e-4, "{f:?}");
     assert!((f.observed_order - 1.0).abs() < 0.2, "{f:?}");
-    // The linearised model is off where gravity turns, in y, by far more than the finite one.
-    assert!(ly > 10.0 * fy.max(1e-4), "{ly} {fy}");
-    assert!(l.max_relative_error > 10.0 * f.max_relative_error, "{l:?}");
+    // The linearised ones miss the second-order part of the turning gravity.
+    assert!(l.max_relative_error > 0.5, "{l:?}");
+    assert!(l_rms > 1e-2 && l_rms > 100.0 * f_rms, "{l_rms} {f_rms}");
+    // ... which halving the angle divides by four.
+    let ratio = l_rms / l_rms_10;
+    assert!((3.5..4.5).contains(&ratio), "{ratio}");
 }

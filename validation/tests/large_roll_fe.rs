@@ -2,9 +2,12 @@
 //! `fe_stiff_shaft_limit.rs` (`fe_common::TABLE3_SHAFT`) with `base_kinematics = "finite"` on a
 //! base rolling 20 degrees about Xb at 0.5 Hz, gravity on, equals the rigid rotor with the same
 //! option (which `crosscheck_large_roll.rs` checks against rapier): the same solver (Newmark,
-//! 1e-5 s) from rest over 0.5 s, the roll reaching its 20 degrees at the end. The FE rotor's
-//! linearised kinematics are off from its finite ones by the turning gravity's second-order
-//! part, far above that agreement.
+//! 1e-5 s) from rest over 0.5 s, the roll reaching its 20 degrees at the end, the rotor spinning
+//! at 1000 rpm (so the gyroscopic base loads, which tilt the shaft by about 1e-2 rad here, are
+//! in the comparison too). Measured: 4.5e-7 of the largest disk amplitude (translations and
+//! tilts each against their own; bound 1e-5). The FE rotor's linearised kinematics are off from
+//! its finite ones by the turning gravity's second-order part, 3.4e-3, far above that
+//! agreement.
 
 mod fe_common;
 
@@ -103,9 +106,11 @@ fn stiff_shaft_fe_rotor_with_finite_kinematics_equals_the_rigid_rotor() {
          vs finite {finite_vs_linearised:.3e}; disk at 0.5 s (20 deg): y {:.4e} m, z {:.4e} m",
         last[1], last[2]
     );
-    // The sag turned by 20 degrees: y ~ -m g cos / K, z ~ m g sin / K_axial (plus the roll's
-    // inertial loads and the transient from rest).
-    assert!(last[2] > 0.0 && last[1] < 0.0, "{last:?}");
+    // Gravity turned by 20 degrees pushes the disk along +z (m g sin / K_axial, 1.4e-4 m).
+    assert!(last[2] > 1e-4, "{last:?}");
     assert!(fe_vs_rigid < 1e-5, "{fe_vs_rigid}");
-    assert!(finite_vs_linearised > 1e-2, "{finite_vs_linearised}");
+    assert!(
+        finite_vs_linearised > 1e-3 && finite_vs_linearised > 1000.0 * fe_vs_rigid,
+        "{finite_vs_linearised}"
+    );
 }

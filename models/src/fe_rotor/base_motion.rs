@@ -43,9 +43,9 @@
 //! the cubic shape functions) and evaluates loads and matrices without allocating.
 
 use super::assembly::Layout;
-use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use super::disk::{Disk, PointMass};
 use super::element::ShaftElement;
+use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use whirl_core::error::require_finite;
@@ -455,10 +455,11 @@ impl BaseMotionTerms {
     /// What [`BaseMotionTerms::drop_time_varying`] drops, when something is dropped.
     pub fn time_varying_note(&self) -> Option<String> {
         self.is_time_varying().then(|| {
-            let mut s = "base rotation: the periodic matrices D_b(t) = 2 sum [w]x_ij M_ij and K_b(t) = \
+            let mut s =
+                "base rotation: the periodic matrices D_b(t) = 2 sum [w]x_ij M_ij and K_b(t) = \
              sum ([a]x + [w]x[w]x)_ij M_ij are dropped (their effect is second order in the \
              base amplitude); loads are kept"
-                .to_string();
+                    .to_string();
             if self.kinematics == BaseKinematics::Finite {
                 s.push_str(
                     "; base_kinematics = \"finite\" is replaced by the linearised kinematics \
@@ -556,7 +557,9 @@ impl BaseMotionTerms {
     /// excitations are the `Forced` wrapper's), named `excitations[i]`.
     pub fn push_loads(&self, speed: f64, out: &mut LoadList) -> Result<()> {
         if self.kinematics == BaseKinematics::Finite && self.has_rotation {
-            return Err(crate::rigid_rotor::finite_not_harmonic("model.base_kinematics"));
+            return Err(crate::rigid_rotor::finite_not_harmonic(
+                "model.base_kinematics",
+            ));
         }
         for (i, e) in self.excitations.iter().enumerate() {
             if e.force().is_none() {
@@ -580,8 +583,7 @@ impl BaseMotionTerms {
         let h = excitation.harmonic(speed).ok_or_else(|| {
             Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
         })?;
-        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0
-        {
+        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0 {
             return Err(crate::rigid_rotor::finite_not_harmonic(source));
         }
         self.push_harmonic(&h, speed, source, out);
