@@ -1516,7 +1516,7 @@ mod tests {
             let (mut ff, mut fl) = ([0.0; NDOF], [0.0; NDOF]);
             f.forcing(t, &mut ff);
             l.forcing(t, &mut fl);
-            let glin = [g[0], g[1] - th * g[2], g[2] + th * g[1]];
+            let glin = [g[0], g[1] + th * g[2], g[2] - th * g[1]];
             for i in 0..3 {
                 let d = ff[i] - fl[i] - 5670.0 * (gb[i] - glin[i]);
                 assert!(d.abs() < 1e-8, "t {t} row {i}: {d}");
