@@ -24,10 +24,27 @@
 //!     This is the spec's sign of the gyroscopic term (the printed paper's F1 has the opposite
 //!     sign; a full rigid-body simulation agrees with the spec).
 //!
-//! Dropped, as the spec allows: terms of second order in the base motion times q in the tilt
-//! rows (e.g. base yaw rate `w_z` coupling the tilts and the spin), and the change of the spin
-//! speed by `w_z`. Base yaw enters only through the translational terms above.
+//! - Gravity `g` is fixed in inertial space (the config's `gravity`: the base axes at
+//!   `theta_b = 0`); in base axes it is `R^T g`, which the linearised kinematics take to first
+//!   order, `g - theta_b x g`, and the finite ones exactly: load `m g_b` on rows x, y, z
+//!   ([`RigidRotor::gravity_load`]).
+//!
+//! `base_kinematics` ([`BaseKinematics`], `docs/large-rotations.md`) says where `a_b`, `w`, `a`
+//! and `g_b` come from: the linearised kinematics of spec 1 (small angles, `w = theta_b'`), or
+//! the finite rotation `R = exp([theta_b]x)` with the exact body rates, `a_b = R^T a_Ob` and
+//! `R^T g`. The translational rows above are exact for any base rotation (a rigid base frame,
+//! linear in q); with finite kinematics the rotational load is the exact moment that carries
+//! the disk spinning at `Omega` relative to the base along at `q = 0`:
+//! `-Idd a_x - Ipd Omega w_y - (Ipd - Idd) w_y w_z` on theta_x and
+//! `-Idd a_y + Ipd Omega w_x + (Ipd - Idd) w_x w_z` on theta_y (Euler's equations in the base
+//! frame; the `w_z` terms are second order and dropped by the linearised kinematics).
+//!
+//! Dropped, as the spec allows, with either kinematics: terms of second order in the base motion
+//! times q in the tilt rows (e.g. base yaw rate `w_z` coupling the tilts and the spin; base
+//! rates times the tilts, `Idd w^2 theta`, 1e-5 of the tilt stiffness at a ship's 20 degree
+//! roll), and the change of the spin speed by `w_z`.
 
+use crate::base_kinematics::{BaseKinematics, FrameMotion};
 use faer::reborrow::ReborrowMut;
 use faer::MatMut;
 use serde::{Deserialize, Serialize};
@@ -91,10 +108,18 @@ pub struct RigidRotorConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-default" = "none"))]
     pub damping_ratio: Option<f64>,
-    /// gravity vector in base axes, e.g. [0.0, -9.81, 0.0]
+    /// gravity vector, fixed in inertial space: its components in base axes at theta_b = 0,
+    /// e.g. [0.0, -9.81, 0.0]; it turns with the base (base axes: g - theta_b x g linearised,
+    /// R^T g finite; docs/large-rotations.md)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("x-unit" = "m/s^2", "x-default" = "none (off)"))]
     pub gravity: Option<[f64; 3]>,
+    /// "linearised" (small base angles, spec 3) or "finite" (base attitude exp([theta_b]x),
+    /// theta_b a rotation vector: exact angular rates, R^T a_Ob, R^T g; time integration only,
+    /// docs/large-rotations.md)
+    #[serde(default, skip_serializing_if = "crate::base_kinematics::is_linearised")]
+    #[schemars(extend("x-default" = "linearised"))]
+    pub base_kinematics: BaseKinematics,
     /// array of tables `[[model.bearings]]`, at least one; together they must restrain all five
     /// DOFs
     pub bearings: Vec<BearingConfig>,
@@ -108,7 +133,9 @@ pub struct RigidRotor {
     polar_inertia: f64,
     eccentricity: [f64; 2],
     center_of_mass: [f64; 3],
+    /// Inertial gravity (the base axes at theta_b = 0), m/s^2; zero when off.
     gravity: [f64; 3],
+    kinematics: BaseKinematics,
     speed: f64,
     bearings: Vec<Bearing>,
     /// The bearings as connection elements (station `B_i`, law with `damping_ratio` applied),
@@ -352,6 +379,7 @@ impl RigidRotor {
             eccentricity: config.eccentricity,
             center_of_mass: config.center_of_mass,
             gravity: config.gravity.unwrap_or([0.0; 3]),
+            kinematics: config.base_kinematics,
             speed: units::rpm_to_rad_s(config.speed_rpm),
             nonlinear: connections.is_nonlinear(),
             bearings,
@@ -414,6 +442,33 @@ impl RigidRotor {
         m
     }
 
+    /// The base frame's motion at `t` (base axes) under the model's kinematics.
+    #[inline]
+    fn frame(&self, t: f64) -> FrameMotion {
+        self.kinematics.frame(&self.base(t), &self.gravity)
+    }
+
+    /// The gravity load `m g_b` on rows x, y, z, for gravity `g_b` in base axes (spec 3; the
+    /// load at `theta_b = 0` is `m g`, the static part).
+    #[inline]
+    pub fn gravity_load(&self, g_b: &[f64; 3]) -> [f64; 3] {
+        [self.mass * g_b[0], self.mass * g_b[1], self.mass * g_b[2]]
+    }
+
+    /// The base kinematics option of the model.
+    pub fn base_kinematics(&self) -> BaseKinematics {
+        self.kinematics
+    }
+
+    /// Refuses harmonic loads of a finite base rotation: its loads (gravity `R^T g`, ...) are
+    /// not a finite sum of harmonics.
+    fn check_harmonic_loads(&self, source: &str) -> Result<()> {
+        if self.kinematics == BaseKinematics::Finite && self.has_rotation {
+            return Err(finite_not_harmonic(source));
+        }
+        Ok(())
+    }
+
     /// Disk mass m (kg).
     pub fn mass_kg(&self) -> f64 {
         self.mass
@@ -458,6 +513,16 @@ impl RigidRotor {
         let i = h.dof.index();
         let l = out.push(source, 1, w);
         let (fc, fs) = (&mut l.fc, &mut l.fs);
+        if i >= 3 {
+            // Gravity turning with the base, first order: m (g_b - g) = -m theta_b x g.
+            let mut e = [0.0; 3];
+            e[i - 3] = 1.0;
+            let dg = self.gravity_load(&cross(&e, &self.gravity));
+            for r in 0..3 {
+                fc[r] -= uc * dg[r];
+                fs[r] -= us * dg[r];
+            }
+        }
         if i < 3 {
             // F = -m a_b = m w^2 u  (paper Eq. 42-43 for x).
             fc[i] = m * w * w * uc;
@@ -523,6 +588,9 @@ impl RigidRotor {
         let h = excitation.harmonic(self.speed).ok_or_else(|| {
             Error::not_applicable(source, format!("{} is not harmonic", excitation.describe()))
         })?;
+        if self.kinematics == BaseKinematics::Finite && h.dof.index() >= 3 && h.amplitude != 0.0 {
+            return Err(finite_not_harmonic(source));
+        }
         self.write_base_loads(&h, source, out);
         Ok(())
     }
@@ -551,7 +619,7 @@ impl Model for RigidRotor {
     fn damping(&self, t: f64, out: MatMut<'_, f64>) {
         let mut c = self.c;
         if self.time_varying_terms && self.has_rotation {
-            let w = cross_matrix(&self.base(t).angular_velocity);
+            let w = cross_matrix(&self.frame(t).angular_velocity);
             for i in 0..3 {
                 for j in 0..3 {
                     c[i][j] += 2.0 * self.mass * w[i][j];
@@ -572,7 +640,7 @@ impl Model for RigidRotor {
     fn stiffness(&self, t: f64, out: MatMut<'_, f64>) {
         let mut k = self.k;
         if self.time_varying_terms && self.has_rotation {
-            let b = self.base(t);
+            let b = self.frame(t);
             let a = cross_matrix(&b.angular_acceleration);
             let w = cross_matrix(&b.angular_velocity);
             for i in 0..3 {
@@ -585,21 +653,29 @@ impl Model for RigidRotor {
         write(&k, out);
     }
 
-    /// `F_u(t) + F_b,t(t) + F_b,r(t)` and gravity (spec 3).
+    /// `F_u(t) + F_b,t(t) + F_b,r(t)` and gravity `m g_b` (spec 3; module doc).
     fn forcing(&self, t: f64, out: &mut [f64]) {
         let (m, om) = (self.mass, self.speed);
         let (s, c) = whirl_core::math::sin_cos(om * t);
         let [ea, eb] = self.eccentricity;
         // Unbalance, paper Eq. 32-33.
-        out[0] = m * om * om * (ea * c - eb * s) + m * self.gravity[0];
-        out[1] = m * om * om * (ea * s + eb * c) + m * self.gravity[1];
-        out[2] = m * self.gravity[2];
+        out[0] = m * om * om * (ea * c - eb * s);
+        out[1] = m * om * om * (ea * s + eb * c);
+        out[2] = 0.0;
         out[3] = 0.0;
         out[4] = 0.0;
         if self.excitations.is_empty() {
+            let g = self.gravity_load(&self.gravity);
+            for i in 0..3 {
+                out[i] += g[i];
+            }
             return;
         }
-        let b = self.base(t);
+        let b = self.frame(t);
+        let g = self.gravity_load(&b.gravity);
+        for i in 0..3 {
+            out[i] += g[i];
+        }
         let r0 = &self.center_of_mass;
         let axr = cross(&b.angular_acceleration, r0);
         let wxr = cross(&b.angular_velocity, r0);
@@ -611,6 +687,11 @@ impl Model for RigidRotor {
         let (a, w) = (&b.angular_acceleration, &b.angular_velocity);
         out[3] -= idd * a[0] + om * ipd * w[1];
         out[4] -= idd * a[1] - om * ipd * w[0];
+        if self.kinematics == BaseKinematics::Finite {
+            // Euler's equations of the disk carried along at q = 0 (module doc).
+            out[3] -= (ipd - idd) * w[1] * w[2];
+            out[4] += (ipd - idd) * w[0] * w[2];
+        }
     }
 
     /// Gravity `m g` on x, y, z (spec 3): the time-invariant part of `F`.
@@ -625,17 +706,28 @@ impl Model for RigidRotor {
         !(self.time_varying_terms && self.has_rotation)
     }
 
+    /// The model without D_b, K_b; with finite base kinematics, the linearised model's part
+    /// (its harmonic loads first order in the base angles): the linear time-invariant
+    /// approximation, e.g. for a starting state.
     fn time_invariant_part(&self) -> Box<dyn Model> {
         let mut r = self.clone();
         r.time_varying_terms = false;
+        r.kinematics = BaseKinematics::Linearised;
         Box::new(r)
     }
 
     fn time_varying_note(&self) -> Option<String> {
         (!self.is_time_invariant()).then(|| {
-            "base rotation: the periodic matrices D_b(t) = 2m[w]x and K_b(t) = m([a]x + [w]x[w]x) are \
+            let mut s = "base rotation: the periodic matrices D_b(t) = 2m[w]x and K_b(t) = m([a]x + [w]x[w]x) are \
              dropped (their effect is second order in the base amplitude); loads are kept"
-                .to_string()
+                .to_string();
+            if self.kinematics == BaseKinematics::Finite {
+                s.push_str(
+                    "; base_kinematics = \"finite\" is replaced by the linearised kinematics \
+                     (loads first order in the base angles)",
+                );
+            }
+            s
         })
     }
 
@@ -670,7 +762,8 @@ impl Model for RigidRotor {
     }
 
     fn harmonic_loads_into(&self, loads: &mut Vec<HarmonicLoad>) -> Result<()> {
-        let (m, om) = (self.mass, self.speed);
+        self.check_harmonic_loads("model.base_kinematics")?;
+        let om = self.speed;
         let [ea, eb] = self.eccentricity;
         let mut out = LoadList::new(loads, NDOF);
         if om != 0.0 && (ea != 0.0 || eb != 0.0) {
@@ -678,9 +771,8 @@ impl Model for RigidRotor {
             self.unbalance_load_into(om, &mut l.fc, &mut l.fs);
         }
         if self.gravity.iter().any(|g| *g != 0.0) {
-            let g = self.gravity;
             let l = out.push("gravity", 0, 0.0);
-            l.fc[..3].copy_from_slice(&[m * g[0], m * g[1], m * g[2]]);
+            l.fc[..3].copy_from_slice(&self.gravity_load(&self.gravity));
         }
         for (i, e) in self.excitations.iter().enumerate() {
             // Force excitations are applied by `whirl_core::forced::Forced`.
@@ -811,6 +903,17 @@ impl Model for RigidRotor {
             )),
         }
     }
+}
+
+/// The error of a frequency-domain request on a finite base rotation, naming `source`.
+pub(crate) fn finite_not_harmonic(source: &str) -> Error {
+    Error::not_applicable(
+        source,
+        "base_kinematics = \"finite\": the loads of a finite base rotation (gravity R^T g, R^T a_Ob) \
+         are not a finite sum of harmonics, so frequency-domain analyses (harmonic response, \
+         harmonic balance, the linear steady state) do not apply; integrate in time, or use \
+         base_kinematics = \"linearised\"",
+    )
 }
 
 impl Rotor for RigidRotor {
@@ -1347,6 +1450,106 @@ mod tests {
         let mut f0 = [0.0; NDOF];
         paper(&[]).forcing(t, &mut f0);
         assert!((f[0] - f0[0] - 5670.0 * 2e-4 * wb * wb * (wb * t).sin()).abs() < 1e-9);
+    }
+
+    fn with_gravity(kinematics: &str, exc: &[Box<dyn Excitation>]) -> RigidRotor {
+        let src = PAPER.replace(
+            "speed_rpm = 1000.0\n",
+            &format!(
+                "speed_rpm = 1000.0\ngravity = [0.3, -9.81, 0.7]\nbase_kinematics = \"{kinematics}\"\n"
+            ),
+        );
+        let cfg: RigidRotorConfig = toml::from_str(&src).unwrap();
+        RigidRotor::new(&cfg, exc).unwrap()
+    }
+
+    /// Gravity turns with the base: with the linearised kinematics the harmonic loads (the
+    /// first-order `-m theta_b x g` at 1x) still sum to the time-domain forcing for every base
+    /// DOF, and the forcing's turning part is `-m theta_b(t) x g` exactly (spec 3).
+    #[test]
+    fn turning_gravity_harmonic_loads_equal_time_forcing() {
+        let g = [0.3, -9.81, 0.7];
+        for dof in whirl_core::BaseDof::ALL {
+            let r = with_gravity("linearised", &[base(dof, 2e-3, 0.4)]);
+            let mut plain = r.clone();
+            plain.gravity = [0.0; 3];
+            let loads = r.harmonic_loads().unwrap();
+            let (mut f, mut fp) = ([0.0; NDOF], [0.0; NDOF]);
+            for k in 0..13 {
+                let t = 0.0173 * k as f64;
+                r.forcing(t, &mut f);
+                for i in 0..NDOF {
+                    let h: f64 = loads
+                        .iter()
+                        .map(|l| l.fc[i] * (l.omega * t).cos() + l.fs[i] * (l.omega * t).sin())
+                        .sum();
+                    assert!(
+                        (h - f[i]).abs() < 1e-9 * (1.0 + f[i].abs()),
+                        "{dof:?} {i} {t}"
+                    );
+                }
+                plain.forcing(t, &mut fp);
+                let txg = cross(&r.base(t).rotation, &g);
+                for i in 0..NDOF {
+                    let want = if i < 3 { 5670.0 * (g[i] - txg[i]) } else { 0.0 };
+                    assert!(
+                        (f[i] - fp[i] - want).abs() < 1e-9 * want.abs().max(1.0),
+                        "{dof:?} {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Finite kinematics: the harmonic loads of a rotating base are refused naming the field; at
+    /// a 20 degree roll about x the gravity load is `m R^T g` (closed form), the loads otherwise
+    /// those of the linearised model (rotation about one axis: exact rates either way); and
+    /// without rotation, or at small angles, the two options agree.
+    #[test]
+    fn finite_kinematics_turn_gravity_exactly() {
+        let th0 = 20f64.to_radians();
+        let roll = [base(whirl_core::BaseDof::RotationX, th0, 0.0)];
+        let f = with_gravity("finite", &roll);
+        let e = f.harmonic_loads().unwrap_err().to_string();
+        assert!(
+            e.starts_with("model.base_kinematics") && e.contains("finite"),
+            "{e}"
+        );
+        let e = f
+            .excitation_loads(f.excitations()[0].as_ref(), "excitations[0]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("excitations[0]"), "{e}");
+        // The time-invariant part is the linearised one and has loads.
+        assert!(f.time_invariant_part().harmonic_loads().is_ok());
+        assert!(f.time_varying_note().unwrap().contains("linearised"));
+        let l = with_gravity("linearised", &roll);
+        let g = [0.3, -9.81, 0.7];
+        for t in [0.0, 0.11, 0.27, 0.5] {
+            let th = f.base(t).rotation[0];
+            let (c, s) = (th.cos(), th.sin());
+            // R^T g for R the rotation about x by th.
+            let gb = [g[0], c * g[1] + s * g[2], -s * g[1] + c * g[2]];
+            let (mut ff, mut fl) = ([0.0; NDOF], [0.0; NDOF]);
+            f.forcing(t, &mut ff);
+            l.forcing(t, &mut fl);
+            let glin = [g[0], g[1] + th * g[2], g[2] - th * g[1]];
+            for i in 0..3 {
+                let d = ff[i] - fl[i] - 5670.0 * (gb[i] - glin[i]);
+                assert!(d.abs() < 1e-8, "t {t} row {i}: {d}");
+            }
+            assert_eq!((ff[3], ff[4]), (fl[3], fl[4]));
+            assert_eq!(mat(|o| f.stiffness(t, o)), mat(|o| l.stiffness(t, o)));
+            assert_eq!(mat(|o| f.damping(t, o)), mat(|o| l.damping(t, o)));
+        }
+        // No rotation: the same model.
+        let tr = [base(whirl_core::BaseDof::TranslationY, 1e-4, 0.3)];
+        let (a, b) = (with_gravity("finite", &tr), with_gravity("linearised", &tr));
+        assert_eq!(a.harmonic_loads().unwrap(), b.harmonic_loads().unwrap());
+        let (mut fa, mut fb) = ([0.0; NDOF], [0.0; NDOF]);
+        a.forcing(0.3, &mut fa);
+        b.forcing(0.3, &mut fb);
+        assert_eq!(fa, fb);
     }
 
     /// Loads written into a reused list (left longer, with other names and values, by another
