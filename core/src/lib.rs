@@ -31,8 +31,10 @@ pub mod model;
 pub mod plugin;
 pub mod range;
 pub mod reduction;
+pub mod run_up;
 pub mod signal;
 pub mod solver;
+pub mod speed_profile;
 pub mod units;
 
 pub use bearing::{BearingCoefficients, BearingLaw};

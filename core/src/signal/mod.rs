@@ -6,6 +6,7 @@
 //!   periodic (k points) / quasi-periodic (points on m closed curves) / unclassified;
 //! - [`Table`]: named columns, the shape of every CSV the CLI writes.
 
+pub mod order_tracking;
 pub mod peaks;
 pub mod poincare;
 pub mod spectrum;
