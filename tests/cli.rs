@@ -363,7 +363,7 @@ fn unknown_types_list_the_registered_ones_and_how_to_link_a_plugin() {
                 "analyses[1].type",
                 "sweep",
                 "analyses",
-                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, rapier_crosscheck, time_response, unbalance_response",
+                "campbell, critical_speed_map, frequency_response, harmonic_balance, harmonic_response, mode_shapes, rapier_crosscheck, run_up, time_response, unbalance_response",
             ),
         ),
         (

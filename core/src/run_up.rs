@@ -260,3 +260,207 @@ impl Rotor for SpeedVarying {
             .unwrap_or_default()
     }
 }
+
+/// Where a run-up starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RunUpStart {
+    /// q = 0, q' = 0 (a start from standstill has no transient from it).
+    #[default]
+    Rest,
+    /// The steady unbalance response at the profile's speed at t = 0 (linear time-invariant
+    /// part, [`crate::analysis::unbalance::UnbalanceSolver`]): a coast-down from a running
+    /// speed without the start transient (the acceleration's own term is not in it).
+    SteadyState,
+}
+
+/// Parameters of a run-up (the `run_up` analysis; docs/run-up.md). Times in s.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RunUpParams {
+    /// the speed profile Omega(t): { type = "linear", from_rpm, to_rpm, t_start = 0, t_end },
+    /// { type = "table", t_s = [..], rpm = [..] } (linear interpolation) or { type =
+    /// "motor_torque", from_rpm, torque_n_m, drag_n_m_s = 0, polar_inertia_kg_m2 }
+    pub speed_profile: crate::speed_profile::SpeedProfile,
+    /// end of the integration, > 0
+    #[schemars(extend("x-unit" = "s"))]
+    pub t_end: f64,
+    /// uniform output grid step (dense output), > 0; at least 8 samples per revolution at the
+    /// top speed are needed for the order tracking
+    #[schemars(extend("x-unit" = "s"))]
+    pub output_step: f64,
+    /// "rest" or "steady_state" (the steady unbalance response at the speed at t = 0)
+    #[serde(default)]
+    #[schemars(extend("x-default" = "rest"))]
+    pub initial_state: RunUpStart,
+    /// the integrator, an inline table with its `type` (see Solvers)
+    pub solver: Box<dyn crate::Solver>,
+    /// order-tracking window, whole revolutions (>= 2), advancing by half a window
+    #[serde(default = "default_revolutions")]
+    #[schemars(extend("x-default" = 8))]
+    pub revolutions: u32,
+    /// number of short-time spectra of the waterfall (1..=500), windows at 50 % overlap
+    #[serde(default = "default_spectra")]
+    #[schemars(extend("x-default" = 60))]
+    pub waterfall_spectra: usize,
+}
+
+fn default_revolutions() -> u32 {
+    8
+}
+fn default_spectra() -> usize {
+    60
+}
+
+impl RunUpParams {
+    /// Checks the fields; errors name `<prefix>.<field>`. Returns the schedule.
+    pub fn validate(&self, prefix: &str) -> Result<Schedule> {
+        let f = |n: &str| {
+            if prefix.is_empty() {
+                n.to_string()
+            } else {
+                format!("{prefix}.{n}")
+            }
+        };
+        let schedule = self.speed_profile.schedule(&f("speed_profile"))?;
+        crate::error::require_positive(&f("t_end"), self.t_end)?;
+        crate::error::require_positive(&f("output_step"), self.output_step)?;
+        if self.output_step > self.t_end {
+            return Err(Error::invalid(
+                f("output_step"),
+                format!("must not exceed t_end = {} s", self.t_end),
+            ));
+        }
+        if self.revolutions < 2 {
+            return Err(Error::invalid(
+                f("revolutions"),
+                format!("needs at least 2 whole revolutions, got {}", self.revolutions),
+            ));
+        }
+        if !(1..=500).contains(&self.waterfall_spectra) {
+            return Err(Error::invalid(
+                f("waterfall_spectra"),
+                format!("must be 1 to 500, got {}", self.waterfall_spectra),
+            ));
+        }
+        let top = schedule.max_speed(self.t_end);
+        if top > 0.0 {
+            let per_rev = 2.0 * std::f64::consts::PI / top / self.output_step;
+            if per_rev < 8.0 {
+                return Err(Error::invalid(
+                    f("output_step"),
+                    format!(
+                        "{} s gives {per_rev:.2} samples per revolution at the top speed {:.6} rpm; order tracking needs at least 8 (output_step <= {:.3e} s)",
+                        self.output_step,
+                        crate::units::rad_s_to_rpm(top),
+                        2.0 * std::f64::consts::PI / top / 8.0
+                    ),
+                ));
+            }
+        }
+        self.solver.validate(&f("solver"))?;
+        crate::solver::check_steps(self.solver.as_ref(), &f("solver"), self.t_end)?;
+        Ok(schedule)
+    }
+
+    /// Refuses a run whose samples do not fit in `budget` (per sample: the state, the time,
+    /// speed and angle, and the history table with its CSV for the points).
+    pub fn check_budget(&self, prefix: &str, model: &dyn Model, budget: &crate::Budget) -> Result<()> {
+        let n = model.ndof() as u64;
+        let cols = 3 + 2 * crate::reported_points(model).len() as u64;
+        budget.check(
+            &if prefix.is_empty() {
+                "output_step".to_string()
+            } else {
+                format!("{prefix}.output_step")
+            },
+            "output samples",
+            crate::budget::grid_points(self.t_end, self.output_step),
+            16 * n + 32 + cols * (16 + crate::budget::CSV_BYTES_PER_NUMBER),
+        )
+    }
+}
+
+/// A recorded run-up ([`run_up`]).
+#[derive(Clone, Debug)]
+pub struct RunUpRecord {
+    /// Times (s), the uniform output grid from 0.
+    pub t: Vec<f64>,
+    /// Omega(t) (rad/s, magnitude).
+    pub speed: Vec<f64>,
+    /// phi(t) (rad, the magnitude's integral; the spin angle is sense * phi).
+    pub angle: Vec<f64>,
+    /// The state `[q, q']` at each time.
+    pub states: Vec<Vec<f64>>,
+    pub stats: crate::SolverStats,
+    /// |Omega_ref| (rad/s).
+    pub reference_speed: f64,
+    pub notes: Vec<String>,
+}
+
+impl RunUpRecord {
+    /// The coordinate `row . q` at every sample (an output point's x or y row).
+    pub fn series(&self, row: &[f64]) -> Vec<f64> {
+        self.states
+            .iter()
+            .map(|x| row.iter().zip(x).map(|(a, b)| a * b).sum())
+            .collect()
+    }
+}
+
+/// Integrates `model` (a rotor with unbalance) under the speed profile of `params` from 0 to
+/// `t_end` (the [`SpeedVarying`] wrapper) and records the output grid.
+pub fn run_up(model: &dyn Model, params: &RunUpParams) -> Result<RunUpRecord> {
+    let schedule = params.validate("")?;
+    let wrapped = SpeedVarying::new(model, schedule.clone(), params.t_end, "run_up")?;
+    let n = model.ndof();
+    let mut x0 = vec![0.0; 2 * n];
+    let mut notes = vec![format!(
+        "the rotor is built at the reference speed {:.6} rpm (the profile's largest): the damping and any speed-dependent bearing coefficients are held there; G scales with Omega(t)/Omega_ref",
+        crate::units::rad_s_to_rpm(wrapped.reference_speed())
+    )];
+    if let crate::speed_profile::SpeedProfile::MotorTorque { .. } = params.speed_profile {
+        notes.push("motor_torque: the drive is ideal with respect to the vibration (the rotor's whirl does not load it)".into());
+    }
+    if params.initial_state == RunUpStart::SteadyState {
+        let w0 = schedule.speed(0.0);
+        if w0 > 0.0 {
+            let s = crate::analysis::unbalance::UnbalanceSolver::new(wrapped.inner())?;
+            let (qc, qs) = s.dof_response(w0)?;
+            // q = qc cos(w t) + qs sin(w t) at t = 0.
+            for i in 0..n {
+                x0[i] = qc[i];
+                x0[n + i] = w0 * qs[i];
+            }
+        }
+    }
+    let mut grid = crate::solver::Sampler::uniform(0.0, params.t_end, params.output_step);
+    let stats = {
+        let mut obs: [&mut dyn crate::solver::Observer; 1] = [&mut grid];
+        crate::solver::integrate(
+            params.solver.as_ref(),
+            &wrapped,
+            0.0,
+            &x0,
+            params.t_end,
+            &mut obs,
+        )?
+    };
+    let t = grid.times().to_vec();
+    let (speed, angle) = t
+        .iter()
+        .map(|&ti| {
+            let (w, _, p) = schedule.state(ti);
+            (w, p)
+        })
+        .unzip();
+    Ok(RunUpRecord {
+        t,
+        speed,
+        angle,
+        states: grid.states,
+        stats,
+        reference_speed: wrapped.reference_speed(),
+        notes,
+    })
+}

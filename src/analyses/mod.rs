@@ -14,6 +14,7 @@ pub mod harmonic_balance;
 pub mod harmonic_response;
 pub mod mode_shapes;
 pub mod rapier_crosscheck;
+pub mod run_up;
 pub mod time_response;
 pub mod unbalance_response;
 
@@ -24,6 +25,7 @@ pub use harmonic_balance::HarmonicBalance;
 pub use harmonic_response::HarmonicResponse;
 pub use mode_shapes::ModeShapes;
 pub use rapier_crosscheck::RapierCrosscheck;
+pub use run_up::RunUp;
 pub use time_response::TimeResponse;
 pub use unbalance_response::UnbalanceResponse;
 
