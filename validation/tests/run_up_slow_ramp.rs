@@ -5,10 +5,11 @@
 //! (8-revolution windows) gives the steady unbalance response (unbalance_response's
 //! `UnbalanceSolver`, the same phase convention) at the window's mean speed:
 //!
-//! - amplitude within 1.5 % of the steady peak at every window (the quasi-static lag of the
-//!   envelope, a speed shift alpha / (zeta omega_c) = 0.07 rad/s against a half-power band of
-//!   2 zeta omega_c = 18 rad/s, gives up to ~0.8 % where the response is steepest);
-//! - phase lag within 1.5 degrees wherever the amplitude exceeds 10 % of the peak;
+//! - amplitude within 0.5 % of the steady peak at every window (measured 0.13 %: the
+//!   quasi-static lag of the envelope, a speed shift of about alpha / (zeta omega_c) = 0.07
+//!   rad/s against a half-power band of 2 zeta omega_c = 18 rad/s);
+//! - phase lag within 0.5 degrees wherever the amplitude exceeds 10 % of the peak (measured
+//!   0.12 degrees);
 //! - the tracked peak's speed within 0.5 % of the steady critical speed, and its amplitude
 //!   within 1 % of the steady peak.
 //!
@@ -88,8 +89,8 @@ fn slow_run_up_tracks_the_steady_unbalance_response() {
             "disk {dir}: worst amplitude error {:.3} % of the peak, worst phase error {worst_p:.3} deg; tracked peak {pt:.4e} m at {nt:.1} rpm, steady {peak:.4e} m at {ns:.1} rpm",
             100.0 * worst_a
         );
-        assert!(worst_a < 0.015, "amplitude error {worst_a}");
-        assert!(worst_p < 1.5, "phase error {worst_p} deg");
+        assert!(worst_a < 0.005, "amplitude error {worst_a}");
+        assert!(worst_p < 0.5, "phase error {worst_p} deg");
         assert!((nt - ns).abs() < 0.005 * ns, "peak at {nt} vs {ns} rpm");
         assert!((pt - peak).abs() < 0.01 * peak, "peak {pt} vs {peak}");
     }

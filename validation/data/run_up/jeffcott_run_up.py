@@ -16,7 +16,8 @@ README.md): the peak ratio is a universal function of kappa = zeta sqrt(pi / eta
     R(kappa) = kappa max_u | int_{-inf}^u exp(-kappa (u - v)) exp(i pi v^2 / 2) dv |,
 
 and the peak's speed nu_peak = 1 + u* sqrt(pi eta) (u* the maximiser), evaluated here by
-quadrature; R(0) = F_max / ... (undamped: max|z| = 0.5 sqrt(pi / eta) F_max).
+integrating an ODE in u; undamped, max|z| = 0.5 sqrt(pi / eta) F_max with F_max the Cornu
+spiral's largest distance from its start.
 
 Run:  /work/venv/bin/python jeffcott_run_up.py  > reference.csv
 """
@@ -58,7 +59,7 @@ def asymptotic(kappa):
         k = int(np.argmax(F))
         return F[k], us[k]
     # a(u) = int_{-inf}^u exp(-kappa (u - v) + i pi v^2 / 2) dv, by the ODE a' = -kappa a + e^{i pi u^2/2}
-    # from far below (u0 = -40 / max(kappa, 1) - 20, where a is the quasi-steady value).
+    # from far below (u0 = -60, starting from the quasi-steady value there).
     u0 = -60.0
     def g(u, s):
         ar, ai = s
@@ -82,9 +83,6 @@ if __name__ == "__main__":
         R, u = asymptotic(kappa)
         nu_a = 1 + u * np.sqrt(np.pi * eta)
         if zeta == 0.0:
-            steady = float("inf")
-            ratio = 0.0
-            ratio_a = 0.0
             # undamped: compare max|z| with 0.5 sqrt(pi/eta) F_max directly
             ratio_a_abs = 0.5 * np.sqrt(np.pi / eta) * R
             w(f"{zeta},{eta},{kappa},{peak:.8g},{nu:.8g},nan,{ratio_a_abs:.8g},{nu_a:.8g}\n")
