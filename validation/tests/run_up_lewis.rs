@@ -4,7 +4,9 @@
 //!
 //! - an independent scipy integration of the dimensionless Jeffcott run-up
 //!   (validation/data/run_up/jeffcott_run_up.py, its output reference.csv): the peak orbit
-//!   radius and the speed at the peak, to 0.3 % and 0.002 omega_n;
+//!   radius to 1e-4 relative (measured at most 5e-6; flipping the sign of the tangential load
+//!   m e Omega' moves the eta = 1e-2 peak by 4.3e-4, so the check sees it) and the speed at the
+//!   peak to 1e-3 omega_n (the sample at the peak: 64 samples per period);
 //! - the near-resonance asymptotics of Lewis's solution (validation/data/run_up/README.md):
 //!   the peak ratio A_max / A_steady = R(kappa), kappa = zeta sqrt(pi / eta), and the peak speed
 //!   1 + u* sqrt(pi eta), within their accuracy: O(sqrt(eta)) on the ratio (tolerance 1.2
@@ -15,7 +17,7 @@
 //! - their limits: a slow ramp (kappa >> 1) gives the steady peak (ratio within 1/kappa^2 of 1),
 //!   a fast one a lower peak that comes later (the ratio falls and the delay grows with eta).
 
-use faer::MatMut;
+use whirl_core::faer::MatMut;
 use whirl_core::model::{OutputPoint, Rotor, WhirlPair};
 use whirl_core::run_up::{run_up, RunUpParams, RunUpStart};
 use whirl_core::speed_profile::SpeedProfile;
@@ -171,8 +173,8 @@ fn simulate(zeta: f64, eta: f64) -> (f64, f64) {
         output_step: 2.0 * std::f64::consts::PI / OMEGA_N / 64.0,
         initial_state: RunUpStart::Rest,
         solver: Box::new(whirl_solvers::Dopri5Params {
-            rtol: 1e-10,
-            atol: 1e-15,
+            rtol: 1e-9,
+            atol: 1e-14,
             max_steps: 10_000_000,
             ..Default::default()
         }),
@@ -204,8 +206,8 @@ fn run_up_peak_against_scipy_and_lewis_asymptotics() {
             "zeta {} eta {:e} kappa {:.3}: peak/e {peak:.5} (scipy {:.5}, rel {rel:.2e}), nu_peak {nu:.5} (scipy {:.5})",
             r.zeta, r.eta, r.kappa, r.peak_over_e, r.nu_peak
         );
-        assert!(rel < 3e-3, "{r:?}: whirl {peak}");
-        assert!((nu - r.nu_peak).abs() < 2e-3, "{r:?}: whirl nu {nu}");
+        assert!(rel < 1e-4, "{r:?}: whirl {peak}");
+        assert!((nu - r.nu_peak).abs() < 1e-3, "{r:?}: whirl nu {nu}");
         // Against the asymptotics, within their O(sqrt(eta)) accuracy.
         let measured = if r.zeta == 0.0 {
             peak
