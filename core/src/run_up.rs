@@ -262,7 +262,16 @@ impl Rotor for SpeedVarying {
 }
 
 /// Where a run-up starts.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum RunUpStart {
     /// q = 0, q' = 0 (a start from standstill has no transient from it).
@@ -334,7 +343,10 @@ impl RunUpParams {
         if self.revolutions < 2 {
             return Err(Error::invalid(
                 f("revolutions"),
-                format!("needs at least 2 whole revolutions, got {}", self.revolutions),
+                format!(
+                    "needs at least 2 whole revolutions, got {}",
+                    self.revolutions
+                ),
             ));
         }
         if !(1..=500).contains(&self.waterfall_spectra) {
@@ -365,7 +377,12 @@ impl RunUpParams {
 
     /// Refuses a run whose samples do not fit in `budget` (per sample: the state, the time,
     /// speed and angle, and the history table with its CSV for the points).
-    pub fn check_budget(&self, prefix: &str, model: &dyn Model, budget: &crate::Budget) -> Result<()> {
+    pub fn check_budget(
+        &self,
+        prefix: &str,
+        model: &dyn Model,
+        budget: &crate::Budget,
+    ) -> Result<()> {
         let n = model.ndof() as u64;
         let cols = 3 + 2 * crate::reported_points(model).len() as u64;
         budget.check(

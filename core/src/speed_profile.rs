@@ -184,7 +184,14 @@ impl SpeedProfile {
                 }
             }
         };
-        Ok(Schedule { kind })
+        let schedule = Schedule { kind };
+        let ramp = if matches!(self, SpeedProfile::Table { .. }) {
+            "t_s"
+        } else {
+            "t_end"
+        };
+        schedule.check_finite(field, ramp)?;
+        Ok(schedule)
     }
 }
 
@@ -205,6 +212,47 @@ fn piecewise(t: &[f64], w: &[f64]) -> Kind {
 }
 
 impl Schedule {
+    /// Refuses a profile whose acceleration or angle overflows (a ramp over 1e-308 s, a drag
+    /// or an inertia so small that `T / b` or `T / I_p` is not a finite number).
+    fn check_finite(&self, field: &str, ramp: &str) -> Result<()> {
+        let bad = |name: &str, what: &str| {
+            Err(Error::invalid(
+                format!("{field}.{name}"),
+                format!("{what} is not a finite number: the profile cannot be followed"),
+            ))
+        };
+        match &self.kind {
+            Kind::Piecewise { t, w, phi } => {
+                for i in 1..t.len() {
+                    let a = (w[i] - w[i - 1]) / (t[i] - t[i - 1]);
+                    if !a.is_finite() || !phi[i].is_finite() {
+                        return bad(ramp, "the angular acceleration between two of its times");
+                    }
+                }
+            }
+            Kind::Exponential {
+                w0,
+                w_inf,
+                tau,
+                accel,
+            } => {
+                if tau.is_infinite() {
+                    if !accel.is_finite() {
+                        return bad("polar_inertia_kg_m2", "the acceleration T / I_p");
+                    }
+                } else if !(w_inf.is_finite() && *tau > 0.0 && *tau <= 1e15)
+                    || !((w0 - w_inf) / tau).is_finite()
+                {
+                    return bad(
+                        "drag_n_m_s",
+                        "the final speed T / b, the time constant I_p / b or the acceleration",
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The interval of a piecewise schedule holding `t`: `None` before the first point, `Some(i)`
     /// for `[t_i, t_{i+1})`, `Some(last)` after the last.
     fn interval(t: &[f64], at: f64) -> Option<usize> {
@@ -409,7 +457,36 @@ mod tests {
                 "p.polar_inertia_kg_m2",
             ),
         ];
-        for (p, field) in bad {
+        let more = [
+            (
+                SpeedProfile::Linear {
+                    from_rpm: 0.0,
+                    to_rpm: 1000.0,
+                    t_start: 0.0,
+                    t_end: 1e-308,
+                },
+                "p.t_end",
+            ),
+            (
+                SpeedProfile::MotorTorque {
+                    from_rpm: 1000.0,
+                    torque_n_m: 0.0,
+                    drag_n_m_s: 1e-308,
+                    polar_inertia_kg_m2: 1.0,
+                },
+                "p.drag_n_m_s",
+            ),
+            (
+                SpeedProfile::MotorTorque {
+                    from_rpm: 0.0,
+                    torque_n_m: 1.0,
+                    drag_n_m_s: 0.0,
+                    polar_inertia_kg_m2: 1e-308,
+                },
+                "p.polar_inertia_kg_m2",
+            ),
+        ];
+        for (p, field) in bad.into_iter().chain(more) {
             let e = p.schedule("p").unwrap_err().to_string();
             assert!(e.starts_with(field), "{e}");
         }

@@ -227,7 +227,10 @@ impl super::Analysis for RunUp {
             }
             peaks.insert(format!("{}_{}", s.1, s.0), e);
         }
-        out.set("reference_speed_rpm", &units::rad_s_to_rpm(rec.reference_speed))?;
+        out.set(
+            "reference_speed_rpm",
+            &units::rad_s_to_rpm(rec.reference_speed),
+        )?;
         out.set("samples", &rec.t.len())?;
         out.set("order_tracking_windows", &windows)?;
         out.set("order_tracking_revolutions", &p.revolutions)?;
@@ -358,11 +361,13 @@ fn waterfall_figure(
         "frequency (Hz)",
         "speed (rpm); spectrum amplitude offset",
     );
-    panel.legend = Legend::None;
+    panel.legend = Legend::UpperLeft;
     let speeds: Vec<f64> = fall.iter().map(|s| units::rad_s_to_rpm(s.speed)).collect();
     let (lo, hi) = speeds
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(*s), b.max(*s)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(*s), b.max(*s))
+        });
     let amax = fall
         .iter()
         .flat_map(|s| s.spectrum.amplitude.iter().copied())
@@ -372,7 +377,11 @@ fn waterfall_figure(
     } else {
         1.0
     };
-    let scale = if amax > 0.0 { 6.0 * spacing.max(1e-9) / amax } else { 0.0 };
+    let scale = if amax > 0.0 {
+        6.0 * spacing.max(1e-9) / amax
+    } else {
+        0.0
+    };
     // Back to front, so nearer (higher) slices are drawn last.
     for (i, s) in fall.iter().enumerate() {
         let pts: Vec<(f64, f64)> = s
@@ -395,7 +404,8 @@ fn waterfall_figure(
                 .width(1),
         );
     }
-    panel.x_range = Some((0.0, f_max));
+    // The CSV goes to 4x the top spin frequency; the plot to 2.5x, where a run-up's orders are.
+    panel.x_range = Some((0.0, 0.625 * f_max));
     Figure::single(panel, (900, 700))
 }
 

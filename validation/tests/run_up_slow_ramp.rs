@@ -73,14 +73,20 @@ fn slow_run_up_tracks_the_steady_unbalance_response() {
                 worst_p = worst_p.max(d.min(360.0 - d));
             }
         }
-        let (kt, pt) = tracked
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |b, (k, p)| if p.amplitude > b.1 { (k, p.amplitude) } else { b });
-        let (ks, _) = reference
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |b, (k, p)| if p.amplitude > b.1 { (k, p.amplitude) } else { b });
+        let (kt, pt) = tracked.iter().enumerate().fold((0, 0.0), |b, (k, p)| {
+            if p.amplitude > b.1 {
+                (k, p.amplitude)
+            } else {
+                b
+            }
+        });
+        let (ks, _) = reference.iter().enumerate().fold((0, 0.0), |b, (k, p)| {
+            if p.amplitude > b.1 {
+                (k, p.amplitude)
+            } else {
+                b
+            }
+        });
         let (nt, ns) = (
             units::rad_s_to_rpm(tracked[kt].speed),
             units::rad_s_to_rpm(tracked[ks].speed),
