@@ -1,7 +1,7 @@
 //! The `run_up` analysis end to end (docs/run-up.md): `examples/run_up.toml` and
 //! `examples/coast_down.toml` through the binary.
 //!
-//! - Well below the critical (up to 1300 rpm, where the response is quasi-static) the tracked 1x
+//! - Well below the critical (600 to 1300 rpm, quasi-static, past the start transient) the tracked 1x
 //!   amplitude is the steady unbalance response within 1 % and the phase lag within 1 degree;
 //! - passing the critical, the tracked peak is below the steady one and comes later in the sense
 //!   of the sweep: above the steady critical speed on the run-up, below it on the coast-down
@@ -87,7 +87,7 @@ fn run_up_and_coast_down_examples() {
             col(&h, "steady_phase_x_disk_deg"),
         );
         let mut n = 0;
-        for r in rows.iter().filter(|r| r[s] > 300.0 && r[s] < 1300.0) {
+        for r in rows.iter().filter(|r| r[s] > 600.0 && r[s] < 1300.0) {
             n += 1;
             assert!((r[a] - r[sa]).abs() < 0.01 * r[sa], "{name}: {r:?}");
             let d = (r[p] - r[sp]).rem_euclid(360.0);
@@ -137,7 +137,10 @@ fn bad_run_up_input_names_the_field() {
             "analyses[0].revolutions: needs at least 2 whole revolutions",
         ),
         (
-            text.replace("to_rpm = 2500.0, t_end = 10.0", "to_rpm = 2500.0, t_end = 1e-308"),
+            text.replace(
+                "to_rpm = 2500.0, t_end = 10.0",
+                "to_rpm = 2500.0, t_end = 1e-308",
+            ),
             "analyses[0].speed_profile.t_end",
         ),
         (
@@ -145,7 +148,10 @@ fn bad_run_up_input_names_the_field() {
             "analyses[0].speed_profile: the speed stays 0 over the run",
         ),
         (
-            text.replace("eccentricity = [1.0e-4, 1.0e-4]", "eccentricity = [0.0, 0.0]"),
+            text.replace(
+                "eccentricity = [1.0e-4, 1.0e-4]",
+                "eccentricity = [0.0, 0.0]",
+            ),
             "the rotor has no unbalance",
         ),
         (
