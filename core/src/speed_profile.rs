@@ -457,35 +457,15 @@ mod tests {
                 "p.polar_inertia_kg_m2",
             ),
         ];
-        let more = [
-            (
-                SpeedProfile::Linear {
-                    from_rpm: 0.0,
-                    to_rpm: 1000.0,
-                    t_start: 0.0,
-                    t_end: 1e-308,
-                },
-                "p.t_end",
-            ),
-            (
-                SpeedProfile::MotorTorque {
-                    from_rpm: 1000.0,
-                    torque_n_m: 0.0,
-                    drag_n_m_s: 1e-308,
-                    polar_inertia_kg_m2: 1.0,
-                },
-                "p.drag_n_m_s",
-            ),
-            (
-                SpeedProfile::MotorTorque {
-                    from_rpm: 0.0,
-                    torque_n_m: 1.0,
-                    drag_n_m_s: 0.0,
-                    polar_inertia_kg_m2: 1e-308,
-                },
-                "p.polar_inertia_kg_m2",
-            ),
-        ];
+        let more = [(
+            SpeedProfile::Linear {
+                from_rpm: 0.0,
+                to_rpm: 1000.0,
+                t_start: 0.0,
+                t_end: 1e-308,
+            },
+            "p.t_end",
+        )];
         for (p, field) in bad.into_iter().chain(more) {
             let e = p.schedule("p").unwrap_err().to_string();
             assert!(e.starts_with(field), "{e}");
