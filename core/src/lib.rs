@@ -32,8 +32,10 @@ pub mod model;
 pub mod plugin;
 pub mod range;
 pub mod reduction;
+pub mod run_up;
 pub mod signal;
 pub mod solver;
+pub mod speed_profile;
 pub mod time_history;
 pub mod units;
 

@@ -8,6 +8,7 @@
 //!   Jennings 1969);
 //! - [`Table`]: named columns, the shape of every CSV the CLI writes.
 
+pub mod order_tracking;
 pub mod peaks;
 pub mod poincare;
 pub mod response_spectrum;
