@@ -265,7 +265,9 @@ pub fn run_file_with(
             crate::config::io_reason(&e)
         ),
     })?;
-    let config = Config::parse(&text, &shown)?;
+    // Files an excitation names are relative to the config file's directory.
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let config = Config::parse_in(&text, &shown, dir)?;
     let mut report = run_config(&config, &shown, ctx)?;
     edit_summary(&mut report, |m| {
         m.insert("config_text".into(), json!(text));

@@ -181,7 +181,10 @@ pub(crate) mod tests {
 
     /// A fresh directory under the system temp dir for one test's files.
     pub(crate) fn temp_dir(tag: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("whirl-record-{tag}-{}", std::process::id()));
+        // One directory per call: the tests run in parallel threads of one process.
+        static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let d = std::env::temp_dir().join(format!("whirl-record-{tag}-{}-{n}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         d
     }
