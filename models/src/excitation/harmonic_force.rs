@@ -69,32 +69,7 @@ whirl_core::register_plugin!(Excitation, "harmonic_force", HarmonicForceConfig);
 #[typetag::serde(name = "harmonic_force")]
 impl Excitation for HarmonicForceConfig {
     fn validate(&self, field: &str) -> Result<()> {
-        match (&self.dof, &self.point) {
-            (Some(_), None) if self.direction.is_some() => {
-                return Err(Error::invalid(
-                    format!("{field}.direction"),
-                    "direction goes with point, not with dof",
-                ))
-            }
-            (Some(d), None) | (None, Some(d)) if d.trim().is_empty() => {
-                return Err(Error::invalid(field, "the dof or point name is empty"))
-            }
-            (Some(_), None) | (None, Some(_)) => {}
-            _ => {
-                return Err(Error::invalid(
-                    field,
-                    "give exactly one of dof (a DOF name) or point (an output point name)",
-                ))
-            }
-        }
-        if let Some(d) = &self.direction {
-            if d != "x" && d != "y" {
-                return Err(Error::invalid(
-                    format!("{field}.direction"),
-                    format!("must be \"x\" or \"y\", got \"{d}\""),
-                ));
-            }
-        }
+        super::validate_force_target(field, &self.dof, &self.point, &self.direction)?;
         for (name, v) in [("amplitude", self.amplitude), ("phase", self.phase)] {
             if !v.is_finite() {
                 return Err(Error::invalid(

@@ -18,6 +18,45 @@ pub use force_time_history::ForceTimeHistory;
 pub use harmonic_force::HarmonicForceConfig;
 pub use ship_motion::ShipMotion;
 
+/// Checks the target fields every force excitation has: exactly one of `dof` or `point`, not
+/// empty, and `direction` (`x` or `y`) only with a point. Errors name `field` or
+/// `field.direction`.
+pub(crate) fn validate_force_target(
+    field: &str,
+    dof: &Option<String>,
+    point: &Option<String>,
+    direction: &Option<String>,
+) -> whirl_core::Result<()> {
+    use whirl_core::Error;
+    match (dof, point) {
+        (Some(_), None) if direction.is_some() => {
+            return Err(Error::invalid(
+                format!("{field}.direction"),
+                "direction goes with point, not with dof",
+            ))
+        }
+        (Some(d), None) | (None, Some(d)) if d.trim().is_empty() => {
+            return Err(Error::invalid(field, "the dof or point name is empty"))
+        }
+        (Some(_), None) | (None, Some(_)) => {}
+        _ => {
+            return Err(Error::invalid(
+                field,
+                "give exactly one of dof (a DOF name) or point (an output point name)",
+            ))
+        }
+    }
+    if let Some(d) = direction {
+        if d != "x" && d != "y" {
+            return Err(Error::invalid(
+                format!("{field}.direction"),
+                format!("must be \"x\" or \"y\", got \"{d}\""),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The frequency fields every harmonic excitation has (`frequency_ratio`, `frequency_hz`,
 /// `frequency_rpm`; exactly one given): the circular frequency at rotor speed `speed` (rad/s).
 pub(crate) fn omega(ratio: Option<f64>, hz: Option<f64>, rpm: Option<f64>, speed: f64) -> f64 {
