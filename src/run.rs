@@ -269,9 +269,7 @@ pub fn run_file_with(
     let dir = path.parent().unwrap_or(Path::new(""));
     let config = Config::parse_in(&text, &shown, dir)?;
     let mut report = run_config(&config, &shown, ctx)?;
-    edit_summary(&mut report, |m| {
-        m.insert("config_text".into(), json!(text));
-    })?;
+    add_config_text(&mut report, &text)?;
     if html_report {
         report.files.push(OutputFile {
             name: crate::report::REPORT.into(),
@@ -295,6 +293,14 @@ pub fn run_file_with(
     }
     write(&mut report, out_dir)?;
     Ok(report)
+}
+
+/// Records the config's text in the report's `summary.json` (`config_text`), as a run of a
+/// config file does (the HTML report shows it).
+pub fn add_config_text(report: &mut RunReport, text: &str) -> Result<()> {
+    edit_summary(report, |m| {
+        m.insert("config_text".into(), json!(text));
+    })
 }
 
 /// Applies `edit` to the top-level object of the report's `summary.json`.

@@ -98,6 +98,14 @@ fn run_source(source: &Source, out: Option<&Path>, ctx: &Context) -> Result<Outc
         .build_within(&ctx.budget)
         .map_err(|e| Failure::Config(one_line(&e)))?;
     let mut report = whirl::run_config(&config, &shown, ctx).map_err(run_failure)?;
+    // summary.json as the CLI writes it: with the config's text.
+    let text = match source {
+        Source::Path(p) => std::fs::read_to_string(p).ok(),
+        Source::Text { text, .. } => Some(text.clone()),
+    };
+    if let Some(text) = text {
+        whirl::run::add_config_text(&mut report, &text).map_err(|e| Failure::Run(one_line(&e)))?;
+    }
     if let Some(dir) = out {
         whirl::run::write(&mut report, dir).map_err(|e| Failure::Run(one_line(&e)))?;
     }

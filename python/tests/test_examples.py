@@ -20,7 +20,7 @@ CONFIGS = sorted(p.name for p in EXAMPLES.glob("*.toml"))
 
 def _strip_times(v):
     if isinstance(v, dict):
-        return {k: _strip_times(x) for k, x in v.items() if k not in ("wall_time_s",)}
+        return {k: _strip_times(x) for k, x in v.items() if k not in ("wall_time_s", "started_utc")}
     if isinstance(v, list):
         return [_strip_times(x) for x in v]
     return v
