@@ -78,13 +78,7 @@ impl Excitation for ConstantForceConfig {
 
 impl ForceExcitation for ConstantForceConfig {
     fn target(&self) -> ForceTarget {
-        match (&self.dof, &self.point) {
-            (Some(d), _) => ForceTarget::Dof(d.clone()),
-            (None, p) => ForceTarget::Point {
-                point: p.clone().unwrap_or_default(),
-                direction: usize::from(self.direction.as_deref() == Some("y")),
-            },
-        }
+        super::force_target(&self.dof, &self.point, &self.direction)
     }
 
     fn value(&self, _t: f64, _speed: f64) -> f64 {

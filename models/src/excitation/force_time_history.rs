@@ -168,13 +168,7 @@ impl Excitation for ForceTimeHistory {
 
 impl ForceExcitation for ForceTimeHistory {
     fn target(&self) -> ForceTarget {
-        match (&self.dof, &self.point) {
-            (Some(d), _) => ForceTarget::Dof(d.clone()),
-            (None, p) => ForceTarget::Point {
-                point: p.clone().unwrap_or_default(),
-                direction: usize::from(self.direction.as_deref() == Some("y")),
-            },
-        }
+        super::force_target(&self.dof, &self.point, &self.direction)
     }
 
     /// The spline of the column at `t` (N), zero outside the record.

@@ -58,10 +58,6 @@ impl HarmonicForceConfig {
             speed,
         )
     }
-
-    fn direction_index(&self) -> usize {
-        usize::from(self.direction.as_deref() == Some("y"))
-    }
 }
 
 whirl_core::register_plugin!(Excitation, "harmonic_force", HarmonicForceConfig);
@@ -135,13 +131,7 @@ impl Excitation for HarmonicForceConfig {
 
 impl ForceExcitation for HarmonicForceConfig {
     fn target(&self) -> ForceTarget {
-        match (&self.dof, &self.point) {
-            (Some(d), _) => ForceTarget::Dof(d.clone()),
-            (None, p) => ForceTarget::Point {
-                point: p.clone().unwrap_or_default(),
-                direction: self.direction_index(),
-            },
-        }
+        super::force_target(&self.dof, &self.point, &self.direction)
     }
 
     fn value(&self, t: f64, speed: f64) -> f64 {

@@ -18,6 +18,22 @@ pub use force_time_history::ForceTimeHistory;
 pub use harmonic_force::HarmonicForceConfig;
 pub use ship_motion::ShipMotion;
 
+/// The target of a force excitation from its `dof` / `point` / `direction` fields (checked by
+/// [`validate_force_target`]): the DOF, or the point's `x` (0) or `y` (1) row.
+pub(crate) fn force_target(
+    dof: &Option<String>,
+    point: &Option<String>,
+    direction: &Option<String>,
+) -> whirl_core::ForceTarget {
+    match (dof, point) {
+        (Some(d), _) => whirl_core::ForceTarget::Dof(d.clone()),
+        (None, p) => whirl_core::ForceTarget::Point {
+            point: p.clone().unwrap_or_default(),
+            direction: usize::from(direction.as_deref() == Some("y")),
+        },
+    }
+}
+
 /// Checks the target fields every force excitation has: exactly one of `dof` or `point`, not
 /// empty, and `direction` (`x` or `y`) only with a point. Errors name `field` or
 /// `field.direction`.
