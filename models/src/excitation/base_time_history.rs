@@ -136,22 +136,7 @@ impl Excitation for BaseTimeHistory {
     }
 
     fn validate(&self, field: &str) -> Result<()> {
-        if !self.scale.is_finite() {
-            return Err(Error::invalid(
-                format!("{field}.scale"),
-                format!("must be finite, got {}", self.scale),
-            ));
-        }
-        if self.loaded.is_none() {
-            return Err(Error::invalid(
-                format!("{field}.file"),
-                format!(
-                    "{} was not read: load the config with whirl::config::Config (read or parse), which reads the excitations' files",
-                    self.file
-                ),
-            ));
-        }
-        Ok(())
+        super::record::validate_loaded(field, self.scale, &self.file, self.loaded.is_some())
     }
 
     fn base_motion(&self, t: f64, _speed: f64, out: &mut BaseMotion) {

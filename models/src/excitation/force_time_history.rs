@@ -101,22 +101,7 @@ impl Excitation for ForceTimeHistory {
 
     fn validate(&self, field: &str) -> Result<()> {
         super::validate_force_target(field, &self.dof, &self.point, &self.direction)?;
-        if !self.scale.is_finite() {
-            return Err(Error::invalid(
-                format!("{field}.scale"),
-                format!("must be finite, got {}", self.scale),
-            ));
-        }
-        if self.loaded.is_none() {
-            return Err(Error::invalid(
-                format!("{field}.file"),
-                format!(
-                    "{} was not read: load the config with whirl::config::Config (read or parse), which reads the excitations' files",
-                    self.file
-                ),
-            ));
-        }
-        Ok(())
+        super::record::validate_loaded(field, self.scale, &self.file, self.loaded.is_some())
     }
 
     fn force(&self) -> Option<&dyn ForceExcitation> {

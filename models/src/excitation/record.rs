@@ -175,6 +175,33 @@ fn reason(e: &std::io::Error) -> String {
     }
 }
 
+/// The checks every recorded excitation ends its `validate` with: `scale` finite, and its
+/// `file` read ([`whirl_core::Excitation::load_files`]); errors name `field.scale` or
+/// `field.file`.
+pub(crate) fn validate_loaded(
+    field: &str,
+    scale: f64,
+    file: &str,
+    loaded: bool,
+) -> whirl_core::Result<()> {
+    use whirl_core::Error;
+    if !scale.is_finite() {
+        return Err(Error::invalid(
+            format!("{field}.scale"),
+            format!("must be finite, got {scale}"),
+        ));
+    }
+    if !loaded {
+        return Err(Error::invalid(
+            format!("{field}.file"),
+            format!(
+                "{file} was not read: load the config with whirl::config::Config (read or parse), which reads the excitations' files"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
