@@ -70,10 +70,23 @@ def test_the_gil_is_released_during_a_run():
 
 CHILD = r"""
 import sys, whirl
-text = open(sys.argv[1]).read().replace("t_end = 24.0", "t_end = 1.0e5").replace("output_step = 1.0e-4", "output_step = 0.1")
-print("started", flush=True)
+text = (
+    open(sys.argv[1]).read()
+    .replace("t_end = 24.0", "t_end = 1.0e5")
+    .replace("output_step = 1.0e-4", "output_step = 0.1")
+    # The default max_steps (1e6) takes about a second on a fast machine: the run would end
+    # with that error before the signal. 1e12 steps is days.
+    .replace("atol = 1.0e-12 }", "atol = 1.0e-12, max_steps = 1000000000000 }")
+)
+assert "max_steps = 1000000000000" in text
+said = []
+def progress(label, done, total):
+    # The first report comes when the integration starts: only then is Ctrl-C sent.
+    if not said:
+        said.append(1)
+        print("integrating", flush=True)
 try:
-    whirl.run(text, progress=False)
+    whirl.run(text, progress=progress)
     print("finished")
 except KeyboardInterrupt:
     print("interrupted")
@@ -90,8 +103,8 @@ def test_ctrl_c_stops_a_run_and_the_next_one_runs():
         stderr=subprocess.PIPE,
         text=True,
     )
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(1.0)
+    assert p.stdout.readline().strip() == "integrating", p.communicate(timeout=120)
+    time.sleep(0.5)
     p.send_signal(signal.SIGINT)
     try:
         out, err = p.communicate(timeout=120)
