@@ -134,6 +134,25 @@ enum Command {
     },
 }
 
+/// Writes to stdout. A closed stdout (`whirl plugins | head`) ends the printing quietly: the
+/// run's files are already committed, and `println!` would panic on the broken pipe. Any other
+/// write error is reported once on stderr.
+fn say(text: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static CLOSED: AtomicBool = AtomicBool::new(false);
+    if CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(text).and_then(|()| out.flush()) {
+        CLOSED.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("warning: cannot write to stdout: {e}");
+        }
+    }
+}
+
 /// Exit code of a run that wrote its files with an analysis incomplete.
 const EXIT_INCOMPLETE: u8 = 3;
 
@@ -187,10 +206,10 @@ pub fn main() -> ExitCode {
         }),
         Some(Command::Report { out_dir, output }) => {
             crate::report::report_dir(&out_dir, output.as_deref())
-                .map(|p| println!("wrote {}", p.display()))
+                .map(|p| say(format_args!("wrote {}\n", p.display())))
         }
         Some(Command::Check { config }) => {
-            crate::run::check_file(&config, &budget).map(|l| println!("{l}"))
+            crate::run::check_file(&config, &budget).map(|l| say(format_args!("{l}\n")))
         }
         Some(Command::Crosscheck {
             config,
@@ -200,14 +219,14 @@ pub fn main() -> ExitCode {
             .map(|r| print_report(&r, &out)),
         Some(Command::Plugins { markdown }) => {
             if markdown {
-                print!("{}", crate::plugins::markdown());
+                say(format_args!("{}", crate::plugins::markdown()));
             } else {
-                print!("{}", crate::plugins::listing());
+                say(format_args!("{}", crate::plugins::listing()));
             }
             Ok(())
         }
         Some(Command::Schema) => {
-            print!("{}", crate::plugins::schema_text());
+            say(format_args!("{}", crate::plugins::schema_text()));
             Ok(())
         }
     };
@@ -239,13 +258,13 @@ fn run(
 
 fn print_report(report: &crate::RunReport, out: &Path) {
     for l in &report.lines {
-        println!("{l}");
+        say(format_args!("{l}\n"));
     }
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    println!(
-        "wrote {} files to {}: {}",
+    say(format_args!(
+        "wrote {} files to {}: {}\n",
         report.written.len(),
         out.display(),
         report
@@ -254,15 +273,15 @@ fn print_report(report: &crate::RunReport, out: &Path) {
             .map(|f| f.name.as_str())
             .collect::<Vec<_>>()
             .join(", ")
-    );
+    ));
 }
 
 fn tables(out: &Path, ctx: &Context) -> whirl_core::Result<()> {
     let mut r = crate::reproduce::reproduce(ctx)?;
     crate::run::write(&mut r.report, out)?;
-    print!("{}", r.text);
-    println!(
-        "\nwrote {} to {} (the Campbell diagram: {}/campbell.png)",
+    say(format_args!("{}", r.text));
+    say(format_args!(
+        "\nwrote {} to {} (the Campbell diagram: {}/campbell.png)\n",
         r.report
             .files
             .iter()
@@ -271,6 +290,6 @@ fn tables(out: &Path, ctx: &Context) -> whirl_core::Result<()> {
             .join(", "),
         out.display(),
         out.display()
-    );
+    ));
     Ok(())
 }

@@ -323,6 +323,25 @@ fn plugins_lists_every_type_and_the_reference_embeds_it() {
 }
 
 #[test]
+fn a_closed_stdout_ends_quietly() {
+    // `whirl schema | head -1`: the schema (over 100 kB) is more than a pipe holds, so the write
+    // meets the closed pipe whatever the timing. `println!` panicked there (exit 101).
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut child = Command::new(BIN)
+        .arg("schema")
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn whirl");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {err}", out.status);
+    assert!(err.is_empty(), "nothing on stderr: {err}");
+}
+
+#[test]
 fn a_failed_run_leaves_an_existing_output_directory_untouched() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out_dir = dir.path().join("out");
