@@ -570,7 +570,8 @@ impl<S: StationMap> Connections<S> {
 
     /// Each connection's reaction with the model at `q` (velocity 0) and speed `speed`
     /// ([`crate::Rotor::bearing_reactions`]): its deflection `delta = B q`, its force on the
-    /// model `-(s k delta + f_nl(delta, 0))` and its tangent stiffness `s k + d f_nl / d delta`,
+    /// model `-(s k delta + f_nl(delta, 0))`, its tangent stiffness `s k + d f_nl / d delta` and
+    /// damping `c + d f_nl / d delta'`,
     /// `s = linear_scale` on the law's linear stiffness (1 but for a model that scales it). Axes
     /// the station lacks carry nothing.
     pub fn reactions(
@@ -584,14 +585,15 @@ impl<S: StationMap> Connections<S> {
             .map(|e| {
                 let axes = e.station.axes();
                 let d = e.station.deflection(q);
-                let k = e.law.coefficients(speed).k;
+                let lin = e.law.coefficients(speed);
+                let k = lin.k;
                 let (mut f, mut a, mut ad) = ([0.0; 3], [[0.0; 3]; 3], [[0.0; 3]; 3]);
                 if e.nonlinear {
                     e.law.nonlinear_force(&d, &[0.0; 3], &mut f);
                     e.law.nonlinear_jacobian(&d, &[0.0; 3], &mut a, &mut ad);
                 }
                 let mut force = [0.0; 3];
-                let mut kt = [[0.0; 3]; 3];
+                let (mut kt, mut ct) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
                 for r in 0..3 {
                     if !axes[r] {
                         continue;
@@ -601,6 +603,7 @@ impl<S: StationMap> Connections<S> {
                         if axes[c] {
                             fr += linear_scale * k[r][c] * d[c];
                             kt[r][c] = linear_scale * k[r][c] + a[r][c];
+                            ct[r][c] = lin.c[r][c] + ad[r][c];
                         }
                     }
                     // 0 - fr: no -0 for an unloaded axis.
@@ -611,6 +614,7 @@ impl<S: StationMap> Connections<S> {
                     deflection: d,
                     force,
                     tangent_stiffness: kt,
+                    tangent_damping: ct,
                 }
             })
             .collect()

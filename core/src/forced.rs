@@ -13,8 +13,8 @@
 //! excitations add their own named parameters, `excitations[i].amplitude` and the like.
 
 use crate::model::{
-    unknown_parameter, BearingReaction, BearingStiffness, LoadList, OutputPoint, Parameter, Rotor,
-    ShaftStation, WhirlPair,
+    unknown_parameter, BearingReaction, LateralBearingCoefficients, LoadList, OutputPoint,
+    Parameter, Rotor, ShaftStation, WhirlPair,
 };
 use crate::{excitation_field, Error, Excitation, ForceTarget, HarmonicLoad, Model, Result};
 use faer::MatMut;
@@ -359,10 +359,10 @@ impl Rotor for Forced {
             .map(|r| r.shaft_line())
             .unwrap_or_default()
     }
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.inner
             .rotor()
-            .map(|r| r.bearing_stiffnesses())
+            .map(|r| r.bearing_coefficients())
             .unwrap_or_default()
     }
     fn bearing_reactions(&self, q: &[f64]) -> Vec<BearingReaction> {

@@ -48,8 +48,9 @@ pub use excitation::{
     HarmonicMotion, SpectralLine,
 };
 pub use model::{
-    build_model, reported_points, require_rotor, BearingReaction, BearingStiffness, HarmonicLoad,
-    LoadList, Model, ModelConfig, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
+    build_model, reported_points, require_rotor, BearingReaction, HarmonicLoad,
+    LateralBearingCoefficients, LoadList, Model, ModelConfig, OutputPoint, Parameter, Rotor,
+    ShaftStation, WhirlPair,
 };
 pub use range::{Range, Values};
 pub use solver::{Solver, SolverStats};

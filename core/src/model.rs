@@ -171,9 +171,11 @@ pub trait Rotor {
     fn shaft_line(&self) -> Vec<ShaftStation> {
         Vec::new()
     }
-    /// The bearings' direct stiffnesses at the model's speed (N/m), for the undamped critical
-    /// speed map's bearing lines. Default: none.
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    /// The bearings' linear stiffness and damping at the model's speed (a nonlinear law's
+    /// linear part; about an operating point, the tangent coefficients there), in config
+    /// order: the undamped critical speed map's bearing lines (`k_xx`, `k_yy`) and the bearing
+    /// loads of the random analyses. Default: none.
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         Vec::new()
     }
     /// Each bearing's force on the rotor and its tangent stiffness with the rotor at `q` (at
@@ -198,14 +200,45 @@ pub trait Rotor {
     }
 }
 
-/// A bearing's direct stiffnesses ([`Rotor::bearing_stiffnesses`]).
+/// A bearing's linear lateral coefficients ([`Rotor::bearing_coefficients`]): its dynamic load
+/// `f = k delta + c delta'` for the deflection `delta = (x, y)` at the bearing (local axes), the
+/// eight coefficients of the usual bearing model (Lund, "Review of the concept of dynamic
+/// coefficients for fluid film journal bearings", J. Tribology 109, 1987, 37-41; ROSS's
+/// `kxx ... cyy`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct BearingStiffness {
+pub struct LateralBearingCoefficients {
     pub name: String,
-    /// N/m.
-    pub k_xx: f64,
-    /// N/m.
-    pub k_yy: f64,
+    /// `[[k_xx, k_xy], [k_yx, k_yy]]` (N/m).
+    pub k: [[f64; 2]; 2],
+    /// `[[c_xx, c_xy], [c_yx, c_yy]]` (N s/m).
+    pub c: [[f64; 2]; 2],
+}
+
+impl LateralBearingCoefficients {
+    /// The coefficients' lateral 2x2 blocks of a law's 3x3 `k` and `c` (x, y, z), `k` times
+    /// `stiffness_scale`.
+    pub fn lateral(
+        name: impl Into<String>,
+        k: &[[f64; 3]; 3],
+        c: &[[f64; 3]; 3],
+        stiffness_scale: f64,
+    ) -> LateralBearingCoefficients {
+        let block =
+            |m: &[[f64; 3]; 3], s: f64| [[s * m[0][0], s * m[0][1]], [s * m[1][0], s * m[1][1]]];
+        LateralBearingCoefficients {
+            name: name.into(),
+            k: block(k, stiffness_scale),
+            c: block(c, 1.0),
+        }
+    }
+    /// The direct stiffness in x (N/m).
+    pub fn k_xx(&self) -> f64 {
+        self.k[0][0]
+    }
+    /// The direct stiffness in y (N/m).
+    pub fn k_yy(&self) -> f64 {
+        self.k[1][1]
+    }
 }
 
 /// A bearing's reaction at a rotor position ([`Rotor::bearing_reactions`]).
@@ -219,6 +252,8 @@ pub struct BearingReaction {
     pub force: [f64; 3],
     /// The tangent stiffness `k + d f_nl / d delta (delta, 0)` (N/m), local axes.
     pub tangent_stiffness: [[f64; 3]; 3],
+    /// The tangent damping `c + d f_nl / d delta' (delta, 0)` (N s/m), local axes.
+    pub tangent_damping: [[f64; 3]; 3],
 }
 
 /// A station of the shaft line ([`Rotor::shaft_line`]): a node of an FE rotor.

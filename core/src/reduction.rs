@@ -42,7 +42,8 @@
 
 use crate::analysis::harmonic::dot;
 use crate::model::{
-    BearingStiffness, HarmonicLoad, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair,
+    HarmonicLoad, LateralBearingCoefficients, OutputPoint, Parameter, Rotor, ShaftStation,
+    WhirlPair,
 };
 use crate::{Error, Excitation, Model, Result};
 use faer::linalg::solvers::Solve;
@@ -859,10 +860,10 @@ impl Rotor for Reduced {
     fn shaft_line(&self) -> Vec<ShaftStation> {
         Vec::new()
     }
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.inner
             .rotor()
-            .map(|r| r.bearing_stiffnesses())
+            .map(|r| r.bearing_coefficients())
             .unwrap_or_default()
     }
     /// The full model's reactions at `q = T p`.

@@ -35,7 +35,7 @@
 //! speed). Refused: a model with excitations or with harmonic loads other than its unbalance
 //! (a speed-locked excitation would need its own phase law).
 
-use crate::model::{BearingStiffness, OutputPoint, Rotor, ShaftStation, WhirlPair};
+use crate::model::{LateralBearingCoefficients, OutputPoint, Rotor, ShaftStation, WhirlPair};
 use crate::speed_profile::Schedule;
 use crate::{Error, HarmonicLoad, Model, Result};
 use faer::MatMut;
@@ -253,10 +253,10 @@ impl Rotor for SpeedVarying {
             .map(|r| r.shaft_line())
             .unwrap_or_default()
     }
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.inner
             .rotor()
-            .map(|r| r.bearing_stiffnesses())
+            .map(|r| r.bearing_coefficients())
             .unwrap_or_default()
     }
 }

@@ -50,9 +50,9 @@ use faer::MatMut;
 use serde::{Deserialize, Serialize};
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
-    excitation_field, units, BaseMotion, BearingLaw, BearingStiffness, Connection, Connections,
-    DenseMut, Error, Excitation, HarmonicLoad, LoadList, Model, ModelConfig, OutputPoint,
-    Parameter, RestraintWording, Result, Rotor, StationMap, WhirlPair,
+    excitation_field, units, BaseMotion, BearingLaw, Connection, Connections, DenseMut, Error,
+    Excitation, HarmonicLoad, LateralBearingCoefficients, LoadList, Model, ModelConfig,
+    OutputPoint, Parameter, RestraintWording, Result, Rotor, StationMap, WhirlPair,
 };
 
 /// Number of DOFs of the rigid rotor.
@@ -944,18 +944,14 @@ impl Rotor for RigidRotor {
         true
     }
 
-    /// Each bearing's `k_xx`, `k_yy` at the model's speed (a nonlinear law's linear part).
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    /// Each bearing's lateral `k`, `c` at the model's speed (a nonlinear law's linear part).
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.bearings
             .iter()
             .zip(&self.connections)
             .map(|(b, c)| {
-                let k = c.law().coefficients(self.speed).k;
-                BearingStiffness {
-                    name: b.name.clone(),
-                    k_xx: k[0][0],
-                    k_yy: k[1][1],
-                }
+                let l = c.law().coefficients(self.speed);
+                LateralBearingCoefficients::lateral(b.name.clone(), &l.k, &l.c, 1.0)
             })
             .collect()
     }

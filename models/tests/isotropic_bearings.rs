@@ -1,5 +1,5 @@
 //! The rigid rotor's bearing capabilities for the undamped critical speed map
-//! (`Rotor::bearing_stiffnesses`, `Rotor::with_isotropic_bearings`) against the closed form of
+//! (`Rotor::bearing_coefficients`, `Rotor::with_isotropic_bearings`) against the closed form of
 //! a symmetric rigid rotor on isotropic bearings (bearings at +-L from the disk, stiffness k
 //! each): bounce `Omega^2 = 2 k / m` (forward and backward), rocking
 //! `Omega^2 = 2 k L^2 / (Idd -+ Ipd)` (forward exists only for Idd > Ipd), axial
@@ -33,13 +33,13 @@ fn rotor(ipd: f64) -> Box<dyn whirl_core::Model> {
 }
 
 #[test]
-fn bearing_stiffnesses_are_the_direct_terms() {
+fn bearing_coefficients_are_the_direct_terms() {
     let r = rotor(2.0);
-    let ks = r.rotor().unwrap().bearing_stiffnesses();
+    let ks = r.rotor().unwrap().bearing_coefficients();
     assert_eq!(ks.len(), 2);
     assert_eq!(ks[0].name, "left");
-    assert_eq!((ks[0].k_xx, ks[0].k_yy), (2.0e6, 3.0e6));
-    assert_eq!((ks[1].k_xx, ks[1].k_yy), (2.0e6, 3.0e6));
+    assert_eq!((ks[0].k_xx(), ks[0].k_yy()), (2.0e6, 3.0e6));
+    assert_eq!((ks[1].k_xx(), ks[1].k_yy()), (2.0e6, 3.0e6));
 }
 
 #[test]
@@ -53,8 +53,8 @@ fn isotropic_bearings_give_the_closed_form_critical_speeds() {
                 .with_isotropic_bearings(k)
                 .unwrap();
             assert!(r.is_linear());
-            let ks = r.rotor().unwrap().bearing_stiffnesses();
-            assert!(ks.iter().all(|b| b.k_xx == k && b.k_yy == k));
+            let ks = r.rotor().unwrap().bearing_coefficients();
+            assert!(ks.iter().all(|b| b.k_xx() == k && b.k_yy() == k));
             let crit = synchronous_critical_speeds(r.as_ref()).unwrap();
             let mut expected = vec![
                 ((2.0 * k / m).sqrt(), Whirl::Forward),

@@ -6,7 +6,7 @@
 //! gives its synchronous critical speeds directly from `K u = Omega^2 (M - i G1) u`
 //! ([`whirl_core::analysis::critical_map`]); the forward ones are the map's curves (unbalance
 //! excites forward synchronous whirl), the backward ones are counted in `summary.json`. The
-//! bearings' direct stiffnesses ([`whirl_core::Rotor::bearing_stiffnesses`], `k_xx` and `k_yy`,
+//! bearings' direct stiffnesses ([`whirl_core::Rotor::bearing_coefficients`], `k_xx` and `k_yy`,
 //! evaluated at each plotted speed) are drawn over it: where a bearing line crosses a curve is
 //! roughly where that critical speed of the real rotor lies.
 //!
@@ -172,13 +172,14 @@ impl super::Analysis for CriticalSpeedMap {
 
         // The bearings' own stiffnesses, and the map's critical speeds at each of them.
         let rotor = model.rotor().expect("validated: a rotor");
-        let bearings = rotor.bearing_stiffnesses();
+        let bearings = rotor.bearing_coefficients();
         let mut bearing_json = Vec::new();
         for b in &bearings {
-            let mut e = json!({ "name": b.name, "k_xx_n_per_m": b.k_xx, "k_yy_n_per_m": b.k_yy });
+            let mut e =
+                json!({ "name": b.name, "k_xx_n_per_m": b.k_xx(), "k_yy_n_per_m": b.k_yy() });
             for (key, k) in [
-                ("critical_rpm_at_k_xx", b.k_xx),
-                ("critical_rpm_at_k_yy", b.k_yy),
+                ("critical_rpm_at_k_xx", b.k_xx()),
+                ("critical_rpm_at_k_yy", b.k_yy()),
             ] {
                 if k > 0.0 && k.is_finite() {
                     let (fwd, _) = criticals_at(model, k)?;
@@ -270,7 +271,7 @@ impl CriticalSpeedMap {
                 .collect();
             let base = model.rotor().expect("validated: a rotor");
             let names: Vec<String> = base
-                .bearing_stiffnesses()
+                .bearing_coefficients()
                 .iter()
                 .map(|b| b.name.clone())
                 .collect();
@@ -281,10 +282,10 @@ impl CriticalSpeedMap {
                         let m = model.at_speed(units::rpm_to_rad_s(rpm));
                         if let Some(b) = m
                             .rotor()
-                            .map(|r| r.bearing_stiffnesses())
+                            .map(|r| r.bearing_coefficients())
                             .and_then(|v| v.into_iter().nth(bi))
                         {
-                            let k = if pick == 0 { b.k_xx } else { b.k_yy };
+                            let k = if pick == 0 { b.k_xx() } else { b.k_yy() };
                             pts.push((k, rpm));
                         }
                     }

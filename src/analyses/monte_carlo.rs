@@ -7,7 +7,7 @@
 //! [`whirl_core::solver::time_response`] per seed, the model rebuilt from its config with the
 //! reseeded excitation) and [`whirl_core::analysis::random::Statistics`]. Channels: each output
 //! point's x and y (RMS) and radius `sqrt(x^2 + y^2)` (peak), and for a rotor whose bearings are
-//! output points each bearing's spring load (`k_xx x`, `k_yy y`; RMS per direction, peak of the
+//! output points each bearing's load (`k delta + c delta'`; RMS per direction, peak of the
 //! radial load). For a linear model the RMS of each coordinate from the response PSD of the
 //! random excitation alone ([`whirl_core::analysis::random::response_psd`]) is put beside the
 //! Monte Carlo estimate with its standard error, which checks one against the other.
@@ -30,7 +30,7 @@ use whirl_core::{Budget, Error, Model, Result};
 
 /// Monte Carlo over the seeds of one random excitation: samples time responses (seeds first_seed,
 /// first_seed + 1, ...) in parallel, each reduced to the RMS over [output_from, t_end] and the
-/// peak of every output point coordinate and bearing spring load; their mean, standard
+/// peak of every output point coordinate and bearing load; their mean, standard
 /// deviation and p50/p90/p99. For a linear model the PSD RMS is put beside the estimate.
 /// Writes <name>.csv (one row per seed: seed, rms_x_<point>_m, rms_y_<point>_m, peak_<point>_m,
 /// rms_fx_<bearing>_N, rms_fy_<bearing>_N, peak_f_<bearing>_N) and the plot of the peaks'
@@ -121,7 +121,7 @@ impl MonteCarlo {
 
 whirl_core::register_plugin!(Analysis, "monte_carlo", MonteCarlo);
 
-/// The Monte Carlo channels: per point x, y (RMS) and the radius (peak); per bearing spring
+/// The Monte Carlo channels: per point x, y (RMS) and the radius (peak); per bearing
 /// loads fx, fy (RMS) and the radial load (peak). `(channel, unit, kind)`, kind `rms` or
 /// `peak`.
 fn mc_channels(model: &dyn Model) -> Vec<(Channel, &'static str, &'static str)> {
@@ -150,6 +150,10 @@ fn mc_channels(model: &dyn Model) -> Vec<(Channel, &'static str, &'static str)> 
                     Channel {
                         name: stem,
                         rows: vec![c.rows[0].clone(), d.rows[0].clone()],
+                        velocity_rows: [&c.velocity_rows, &d.velocity_rows]
+                            .iter()
+                            .filter_map(|v| v.first().cloned())
+                            .collect(),
                     },
                     u,
                     "peak",
@@ -161,6 +165,7 @@ fn mc_channels(model: &dyn Model) -> Vec<(Channel, &'static str, &'static str)> 
                     Channel {
                         name: c.name[2..].to_string(),
                         rows: c.rows.clone(),
+                        velocity_rows: c.velocity_rows.clone(),
                     },
                     u,
                     "peak",
@@ -337,7 +342,7 @@ impl super::Analysis for MonteCarlo {
             &json!({ "from": self.output_from, "to": self.t_end, "step": self.output_step }),
         )?;
         out.notes.push(format!(
-            "RMS over [{}, {}] s per seed; estimate sqrt(mean(rms^2)) with its standard error (delta method); peaks are the largest sampled |value| (output grid {} s); bearing loads are the spring part k q",
+            "RMS over [{}, {}] s per seed; estimate sqrt(mean(rms^2)) with its standard error (delta method); peaks are the largest sampled |value| (output grid {} s); bearing loads are k delta + c delta'",
             num(self.output_from),
             num(self.t_end),
             num(self.output_step)
@@ -381,7 +386,7 @@ impl super::Analysis for MonteCarlo {
                     continue;
                 }
                 let what = if unit == "N" {
-                    "bearing radial spring load"
+                    "bearing radial load"
                 } else {
                     "peak radius (relative to the base)"
                 };

@@ -7,7 +7,8 @@
 //! solve of the linear time-invariant part (spec section 4, Eq. 46-47) for the superposed
 //! harmonic loads of a unit driving process, and `G_y(w) = |H_y(w)|^2 G_s(w)` for every output
 //! point coordinate (relative to the base) and, for a rotor whose bearings are output points,
-//! every bearing's spring load `k_xx x`, `k_yy y` (the damping force is not included). RMS
+//! every bearing's dynamic load `f = k delta + c delta'` (its eight linear coefficients,
+//! [`whirl_core::LateralBearingCoefficients`]; `H_f = (k + i w c) H_delta`). RMS
 //! values integrate the PSD by the trapezoidal rule on the grid. The PSDs are written one-sided
 //! per Hz (`G_f = 2 pi G_w`).
 //!
@@ -25,7 +26,7 @@ use whirl_core::{units, Error, Excitation, HarmonicMotion, Model, Result, Values
 
 /// The response PSD and RMS of a linear model to a stationary random base motion (base_random,
 /// ship_motion) through its frequency response functions: G_y(w) = |H_y(w)|^2 G_s(w) for every
-/// output point coordinate and bearing spring load, RMS by the trapezoidal rule on the grid.
+/// output point coordinate and bearing load (k delta + c delta'), RMS by the trapezoidal rule on the grid.
 /// Writes <name>.csv (frequency_hz, psd_input_..., psd_x_<point>_m2_per_hz, ...,
 /// psd_fx_<bearing>_N2_per_hz, one-sided per Hz), the PSD plot and the RMS values.
 #[derive(Clone, Debug, Serialize, Deserialize, schemars::JsonSchema)]
@@ -47,8 +48,9 @@ const MAX_POINTS: u64 = 1_000_000;
 
 /// The response channels of `model` and their units: each output point's x and y (`x_<point>`,
 /// `y_<point>`; m, or the DOF's unit for a model without points), then, for a rotor, each
-/// bearing that is an output point: its spring loads `fx_<bearing>` = k_xx x, `fy_<bearing>` =
-/// k_yy y (N).
+/// bearing that is an output point: its loads `fx_<bearing>` = k_xx x + k_xy y + c_xx x' +
+/// c_xy y' and `fy_<bearing>` = k_yx x + k_yy y + c_yx x' + c_yy y' (N), the bearing's dynamic
+/// load at the point's motion relative to the base.
 pub fn channels(model: &dyn Model) -> Vec<(Channel, &'static str)> {
     let own = !model.output_points().is_empty();
     let points = whirl_core::reported_points(model);
@@ -60,40 +62,37 @@ pub fn channels(model: &dyn Model) -> Vec<(Channel, &'static str)> {
             crate::columns::dof_unit(&p.name)
         };
         out.push((
-            Channel {
-                name: format!("x_{}", p.name),
-                rows: vec![p.x_row.clone()],
-            },
+            Channel::of_rows(format!("x_{}", p.name), vec![p.x_row.clone()]),
             unit,
         ));
         if p.y_row.iter().any(|v| *v != 0.0) {
             out.push((
-                Channel {
-                    name: format!("y_{}", p.name),
-                    rows: vec![p.y_row.clone()],
-                },
+                Channel::of_rows(format!("y_{}", p.name), vec![p.y_row.clone()]),
                 unit,
             ));
         }
     }
     if let Some(r) = model.rotor() {
-        for b in r.bearing_stiffnesses() {
+        for b in r.bearing_coefficients() {
             if let Some(p) = points.iter().find(|p| p.name == b.name) {
-                let scale = |row: &[f64], k: f64| row.iter().map(|v| v * k).collect::<Vec<_>>();
-                out.push((
-                    Channel {
-                        name: format!("fx_{}", b.name),
-                        rows: vec![scale(&p.x_row, b.k_xx)],
-                    },
-                    "N",
-                ));
-                out.push((
-                    Channel {
-                        name: format!("fy_{}", b.name),
-                        rows: vec![scale(&p.y_row, b.k_yy)],
-                    },
-                    "N",
-                ));
+                // m[0] x_row + m[1] y_row
+                let comb = |m: [f64; 2]| -> Vec<f64> {
+                    p.x_row
+                        .iter()
+                        .zip(&p.y_row)
+                        .map(|(x, y)| m[0] * x + m[1] * y)
+                        .collect()
+                };
+                for (axis, i) in [("fx", 0), ("fy", 1)] {
+                    out.push((
+                        Channel {
+                            name: format!("{axis}_{}", b.name),
+                            rows: vec![comb(b.k[i])],
+                            velocity_rows: vec![comb(b.c[i])],
+                        },
+                        "N",
+                    ));
+                }
             }
         }
     }
@@ -236,7 +235,7 @@ impl super::Analysis for RandomResponse {
         let (_, note) = whirl_core::analysis::linear_part(model, "random_response")?;
         out.notes.extend(note);
         out.notes.push(
-            "response PSD of the random excitation alone (deterministic loads such as the unbalance superpose and are not included); displacements relative to the base; bearing loads are the spring part k q".into(),
+            "response PSD of the random excitation alone (deterministic loads such as the unbalance superpose and are not included); displacements relative to the base; bearing loads are k delta + c delta'".into(),
         );
         // Channels the excitation does not move (y under an x base motion) are left out of the
         // table and the plot; their RMS (0) stays in the summary.
@@ -323,7 +322,7 @@ impl super::Analysis for RandomResponse {
                     continue;
                 }
                 let what = if unit == "N" {
-                    "bearing spring loads"
+                    "bearing loads"
                 } else {
                     "displacements (relative to the base)"
                 };
@@ -362,5 +361,53 @@ impl super::Analysis for RandomResponse {
             out.plot(&self.name, &fig)?;
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A rotor whose left bearing has full, cross-coupled `k` and `c` (a fluid-film bearing's
+    /// eight coefficients) and a linear, diagonal right bearing.
+    const ROTOR: &str = r#"
+type = "rigid_rotor"
+mass = 5670.0
+diametral_inertia = 3550.0
+polar_inertia = 7100.0
+center_of_mass = [0.0, 0.0, 0.33]
+speed_rpm = 3000.0
+bearings = [
+  { name = "left", position = -0.33, law = { type = "linear", k = [[1.0e8, 2.0e7, 0.0], [-3.0e7, 1.5e8, 0.0], [0.0, 0.0, 1.0e8]], c = [[4.0e5, 5.0e4, 0.0], [6.0e4, 7.0e5, 0.0], [0.0, 0.0, 0.0]] } },
+  { name = "right", position = 0.67, law = { type = "linear", k = [1.0e8, 1.0e8, 1.0e8] } },
+]
+"#;
+
+    #[test]
+    fn bearing_load_channels_carry_the_eight_coefficients() {
+        let config: Box<dyn whirl_core::ModelConfig> = toml::from_str(ROTOR).unwrap();
+        let model = whirl_core::build_model(config.as_ref(), &[]).unwrap();
+        let chans = channels(model.as_ref());
+        let points = whirl_core::reported_points(model.as_ref());
+        let left = points.iter().find(|p| p.name == "left").unwrap();
+        let comb = |a: f64, b: f64| -> Vec<f64> {
+            left.x_row
+                .iter()
+                .zip(&left.y_row)
+                .map(|(x, y)| a * x + b * y)
+                .collect()
+        };
+        let get = |n: &str| chans.iter().find(|(c, _)| c.name == n).unwrap();
+        let (fx, unit) = get("fx_left");
+        assert_eq!(*unit, "N");
+        assert_eq!(fx.rows, vec![comb(1.0e8, 2.0e7)]);
+        assert_eq!(fx.velocity_rows, vec![comb(4.0e5, 5.0e4)]);
+        let (fy, _) = get("fy_left");
+        assert_eq!(fy.rows, vec![comb(-3.0e7, 1.5e8)]);
+        assert_eq!(fy.velocity_rows, vec![comb(6.0e4, 7.0e5)]);
+        // The undamped right bearing: a zero velocity part.
+        let (fr, _) = get("fx_right");
+        assert!(fr.velocity_rows[0].iter().all(|v| *v == 0.0));
+        assert!(fr.rows[0].iter().any(|v| *v != 0.0));
     }
 }

@@ -5,6 +5,12 @@
 //! Monte Carlo estimate over 24 seeded time responses (rk4, 1 ms, records [0.6, 2.6] s) within 3
 //! standard errors of the estimator (its standard error from the per-seed spread). The same
 //! check rejects a PSD off by the one-/two-sided factor 2, so it can fail.
+//!
+//! Two channels with a velocity part, the loads `k x + c x'` of a damped bearing at each
+//! bearing (k = 1e8 N/m, c = 5e6 N s/m: `c w / k` is 0.8 at the 2.5 Hz ground frequency, 9 at
+//! the 30 Hz modes): their PSD is `(k^2 + w^2 c^2) G_x` at every grid point (to 1e-12), the
+//! Monte Carlo (which reads the recorded velocities) agrees with it within 3 standard errors,
+//! and rejects the spring part `k x` alone (measured: 1.54e4 N RMS against 4.3e3 N).
 
 use whirl_core::analysis::random::{monte_carlo, response_psd, rms_estimate, Channel};
 use whirl_core::solver::time_response::TimeResponseParams;
@@ -54,14 +60,21 @@ fn response_psd_rms_equals_the_monte_carlo_estimate() {
     let excitation: Box<dyn Excitation> = toml::from_str(EXCITATION).unwrap();
     let model = build_model(config.as_ref(), std::slice::from_ref(&excitation)).unwrap();
     assert!(model.is_linear() && model.is_time_invariant());
-    let channels: Vec<Channel> = whirl_core::reported_points(model.as_ref())
-        .into_iter()
-        .map(|p| Channel {
-            name: p.name,
-            rows: vec![p.x_row],
-        })
+    let points = whirl_core::reported_points(model.as_ref());
+    let mut channels: Vec<Channel> = points
+        .iter()
+        .map(|p| Channel::of_rows(p.name.clone(), vec![p.x_row.clone()]))
         .collect();
     assert_eq!(channels.len(), 3, "disk, left, right");
+    let (kb, cb) = (1.0e8, 5.0e6);
+    let scaled = |row: &[f64], s: f64| row.iter().map(|v| s * v).collect::<Vec<f64>>();
+    for p in &points[1..] {
+        channels.push(Channel {
+            name: format!("fx_{}", p.name),
+            rows: vec![scaled(&p.x_row, kb)],
+            velocity_rows: vec![scaled(&p.x_row, cb)],
+        });
+    }
 
     // The PSD side: a 0.005 Hz grid over the band (the modes' half-power bandwidths are 2 Hz).
     let (lo, hi) = (0.2 * std::f64::consts::TAU, 60.0 * std::f64::consts::TAU);
@@ -79,6 +92,18 @@ fn response_psd_rms_equals_the_monte_carlo_estimate() {
     .unwrap();
     let input_rms = whirl_core::analysis::random::trapezoid(&omega, &psd.input).sqrt();
     assert!((input_rms - 1.0).abs() < 1e-4, "input rms {input_rms}");
+    // The load channels: |k + i w c|^2 times the displacement's PSD.
+    for (j, x) in [(3, 1), (4, 2)] {
+        for (i, w) in omega.iter().enumerate() {
+            let want = (kb * kb + w * w * cb * cb) * psd.psd[x][i];
+            let got = psd.psd[j][i];
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "{} at {w} rad/s: {got} vs {want}",
+                channels[j].name
+            );
+        }
+    }
 
     // The Monte Carlo side.
     let params: TimeResponseParams = toml::from_str(
@@ -100,8 +125,9 @@ solver = { type = "rk4", step = 1.0e-3 }
         let per_seed: Vec<f64> = runs.iter().map(|r| r.rms[k]).collect();
         let (mc, se) = rms_estimate(&per_seed);
         let p = psd.rms[k];
+        let u = if c.name.starts_with("fx_") { "N" } else { "m" };
         println!(
-            "{}: PSD rms {p:.5e} m, Monte Carlo {mc:.5e} +- {se:.2e} m ({:+.2} standard errors)",
+            "{}: PSD rms {p:.5e} {u}, Monte Carlo {mc:.5e} +- {se:.2e} {u} ({:+.2} standard errors)",
             c.name,
             (mc - p) / se
         );
@@ -118,6 +144,15 @@ solver = { type = "rk4", step = 1.0e-3 }
             "{}: the check would not see a factor 2 in the PSD",
             c.name
         );
+        // The damping part is seen: the spring part alone is rejected.
+        if c.name.starts_with("fx_") {
+            let spring = kb * psd.rms[k - 2];
+            assert!(
+                (mc - spring).abs() > 3.0 * se,
+                "{}: the check would not see the damping force ({mc} vs k x {spring})",
+                c.name
+            );
+        }
         // The peaks exceed the RMS (a peak factor of 2 to 5 for a Gaussian record).
         let peak: f64 = runs.iter().map(|r| r.peak[k]).sum::<f64>() / runs.len() as f64;
         assert!(

@@ -273,24 +273,57 @@ pub fn harmonic_of(dof: BaseDof, omega: f64, t: (f64, f64)) -> crate::HarmonicMo
     }
 }
 
-/// A response quantity: `row . q` for one row, the radius `sqrt(sum (row_i . q)^2)` for two
-/// (an orbit's distance from the centre, a bearing's radial load).
+/// A response quantity: `y = row . q + velocity_row . q'` for one row, the radius
+/// `sqrt(sum y_i^2)` for two (an orbit's distance from the centre, a bearing's radial load
+/// `|k delta + c delta'|`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Channel {
     pub name: String,
     pub rows: Vec<Vec<f64>>,
+    /// Per row its velocity part (a bearing's damping force), or empty: displacement only.
+    pub velocity_rows: Vec<Vec<f64>>,
 }
 
 impl Channel {
-    fn value(&self, q: &[f64]) -> f64 {
-        match self.rows.as_slice() {
-            [r] => super::harmonic::dot(r, q),
-            rows => rows
-                .iter()
-                .map(|r| super::harmonic::dot(r, q).powi(2))
+    /// A displacement-only channel.
+    pub fn of_rows(name: impl Into<String>, rows: Vec<Vec<f64>>) -> Channel {
+        Channel {
+            name: name.into(),
+            rows,
+            velocity_rows: Vec::new(),
+        }
+    }
+    fn component(&self, i: usize, q: &[f64], qd: &[f64]) -> f64 {
+        let y = super::harmonic::dot(&self.rows[i], q);
+        match self.velocity_rows.get(i) {
+            Some(v) => y + super::harmonic::dot(v, qd),
+            None => y,
+        }
+    }
+    fn value(&self, q: &[f64], qd: &[f64]) -> f64 {
+        match self.rows.len() {
+            1 => self.component(0, q, qd),
+            n => (0..n)
+                .map(|i| self.component(i, q, qd).powi(2))
                 .sum::<f64>()
                 .sqrt(),
         }
+    }
+    /// The complex amplitude `(y_c, y_s)` of row `i` for the harmonic motion
+    /// `q = q_c cos(w t) + q_s sin(w t)` (so `q' = w (q_s cos - q_c sin)`).
+    fn harmonic(&self, i: usize, w: f64, qc: &[f64], qs: &[f64]) -> (f64, f64) {
+        let r = &self.rows[i];
+        let (mut yc, mut ys) = (super::harmonic::dot(r, qc), super::harmonic::dot(r, qs));
+        if let Some(v) = self.velocity_rows.get(i) {
+            yc += w * super::harmonic::dot(v, qs);
+            ys -= w * super::harmonic::dot(v, qc);
+        }
+        (yc, ys)
+    }
+    fn uses_velocity(&self) -> bool {
+        self.velocity_rows
+            .iter()
+            .any(|v| v.iter().any(|x| *x != 0.0))
     }
 }
 
@@ -356,8 +389,7 @@ pub fn response_psd(
         }
         let (qc, qs) = mats.solve_into(w, &fc, &fs, &mut work)?;
         for (c, out) in channels.iter().zip(psd.iter_mut()) {
-            let row = &c.rows[0];
-            let (yc, ys) = (super::harmonic::dot(row, qc), super::harmonic::dot(row, qs));
+            let (yc, ys) = c.harmonic(0, w, qc, qs);
             out.push((yc * yc + ys * ys) * line.psd);
         }
         input.push(line.psd);
@@ -411,20 +443,40 @@ pub fn monte_carlo(
             let r =
                 crate::solver::time_response::time_response_within(model.as_ref(), params, budget)
                     .map_err(tag)?;
-            let cols: Vec<&[f64]> = model
-                .dof_names()
+            let names = model.dof_names();
+            let cols: Vec<&[f64]> = names
                 .iter()
                 .map(|d| r.history.column(d).unwrap_or(&[]))
                 .collect();
+            // The velocities `<dof>_dot`, only when a channel has a velocity part.
+            let vcols: Vec<&[f64]> = if channels.iter().any(Channel::uses_velocity) {
+                names
+                    .iter()
+                    .map(|d| {
+                        r.history.column(&format!("{d}_dot")).ok_or_else(|| {
+                            Error::not_applicable(
+                                "monte_carlo",
+                                format!("the time response has no velocity column {d}_dot"),
+                            )
+                        })
+                    })
+                    .collect::<Result<_>>()?
+            } else {
+                Vec::new()
+            };
             let rows = r.history.rows();
             let mut q = vec![0.0; cols.len()];
+            let mut qd = vec![0.0; cols.len()];
             let (mut ms, mut peak) = (vec![0.0; channels.len()], vec![0.0f64; channels.len()]);
             for i in 0..rows {
                 for (qj, c) in q.iter_mut().zip(&cols) {
                     *qj = c.get(i).copied().unwrap_or(0.0);
                 }
+                for (qj, c) in qd.iter_mut().zip(&vcols) {
+                    *qj = c.get(i).copied().unwrap_or(0.0);
+                }
                 for (k, ch) in channels.iter().enumerate() {
-                    let v = ch.value(&q);
+                    let v = ch.value(&q, &qd);
                     ms[k] += v * v;
                     peak[k] = peak[k].max(v.abs());
                 }

@@ -28,8 +28,8 @@
 
 use crate::connection::first_free_dof;
 use crate::model::{
-    BearingReaction, BearingStiffness, HarmonicLoad, OutputPoint, Parameter, Rotor, ShaftStation,
-    WhirlPair,
+    BearingReaction, HarmonicLoad, LateralBearingCoefficients, OutputPoint, Parameter, Rotor,
+    ShaftStation, WhirlPair,
 };
 use crate::solver::lu::{lu_factor_in_place, lu_solve_in_place};
 use crate::{Error, Excitation, Model, Result};
@@ -618,14 +618,18 @@ impl Rotor for Linearised {
             .map(|r| r.shaft_line())
             .unwrap_or_default()
     }
-    /// Each bearing's direct tangent stiffnesses at the equilibrium.
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    /// Each bearing's tangent stiffness and damping at the equilibrium (the K and C of this
+    /// linearisation).
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.bearing_reactions(&vec![0.0; self.ndof()])
             .into_iter()
-            .map(|r| BearingStiffness {
-                name: r.name,
-                k_xx: r.tangent_stiffness[0][0],
-                k_yy: r.tangent_stiffness[1][1],
+            .map(|r| {
+                LateralBearingCoefficients::lateral(
+                    r.name,
+                    &r.tangent_stiffness,
+                    &r.tangent_damping,
+                    1.0,
+                )
             })
             .collect()
     }

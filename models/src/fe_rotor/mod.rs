@@ -26,9 +26,9 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use whirl_core::error::{require_finite, require_non_negative, require_positive};
 use whirl_core::{
-    units, BearingLaw, BearingStiffness, Connection, Connections, Error, Excitation, HarmonicLoad,
-    LoadList, Model, ModelConfig, OutputPoint, Parameter, RestraintWording, Result, Rotor,
-    ShaftStation, Station, WhirlPair,
+    units, BearingLaw, Connection, Connections, Error, Excitation, HarmonicLoad,
+    LateralBearingCoefficients, LoadList, Model, ModelConfig, OutputPoint, Parameter,
+    RestraintWording, Result, Rotor, ShaftStation, Station, WhirlPair,
 };
 
 /// The largest number of shaft elements a config may ask for (in total).
@@ -1205,17 +1205,14 @@ impl Rotor for FeRotor {
             .collect()
     }
 
-    /// Each bearing's `k_xx`, `k_yy` at the current speed (times `bearing_stiffness_scale`).
-    fn bearing_stiffnesses(&self) -> Vec<BearingStiffness> {
+    /// Each bearing's lateral `k` (times `bearing_stiffness_scale`, as in K) and `c` at the
+    /// current speed.
+    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.connections
             .iter()
             .map(|c| {
-                let k = c.law().coefficients(self.speed).k;
-                BearingStiffness {
-                    name: c.name.clone(),
-                    k_xx: self.bearing_scale * k[0][0],
-                    k_yy: self.bearing_scale * k[1][1],
-                }
+                let l = c.law().coefficients(self.speed);
+                LateralBearingCoefficients::lateral(c.name.clone(), &l.k, &l.c, self.bearing_scale)
             })
             .collect()
     }

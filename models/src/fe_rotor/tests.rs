@@ -187,9 +187,12 @@ fn bearings_at_nodes() {
     let (mut jq, mut jqd) = (Mat::zeros(n, n), Mat::zeros(n, n));
     r.nonlinear_jacobian(0.0, &q, &vec![0.0; n], jq.as_mut(), jqd.as_mut());
     assert!((jq[(x4, x4)] - 3e15 * 4e-8).abs() < 1e-3);
-    // bearing_stiffnesses and the isotropic replacement.
-    let bs = r.bearing_stiffnesses();
-    assert_eq!((bs[0].k_xx, bs[0].k_yy, bs[1].k_xx), (1.0e7, 8.0e6, 5.0e6));
+    // bearing_coefficients and the isotropic replacement.
+    let bs = r.bearing_coefficients();
+    assert_eq!(
+        (bs[0].k_xx(), bs[0].k_yy(), bs[1].k_xx()),
+        (1.0e7, 8.0e6, 5.0e6)
+    );
     let iso = r.with_isotropic_bearings(3e6).unwrap();
     assert!(iso.is_linear());
     let ki = mat(|o| iso.stiffness(0.0, o), n);
