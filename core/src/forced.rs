@@ -359,6 +359,12 @@ impl Rotor for Forced {
             .map(|r| r.shaft_line())
             .unwrap_or_default()
     }
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        self.inner
+            .rotor()
+            .map(|r| r.bearing_positions())
+            .unwrap_or_default()
+    }
     fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.inner
             .rotor()

@@ -860,6 +860,12 @@ impl Rotor for Reduced {
     fn shaft_line(&self) -> Vec<ShaftStation> {
         Vec::new()
     }
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        self.inner
+            .rotor()
+            .map(|r| r.bearing_positions())
+            .unwrap_or_default()
+    }
     fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
         self.inner
             .rotor()

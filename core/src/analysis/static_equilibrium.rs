@@ -618,6 +618,12 @@ impl Rotor for Linearised {
             .map(|r| r.shaft_line())
             .unwrap_or_default()
     }
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        self.inner
+            .rotor()
+            .map(|r| r.bearing_positions())
+            .unwrap_or_default()
+    }
     /// Each bearing's tangent stiffness and damping at the equilibrium (the K and C of this
     /// linearisation).
     fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {

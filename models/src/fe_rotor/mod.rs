@@ -643,6 +643,8 @@ pub struct FeRotor {
     /// The base motion: the excitations and the integrals of its loads and matrices over the
     /// rotor's mass ([`base_motion`]).
     pub(crate) base: base_motion::BaseMotionTerms,
+    /// The config's `base_origin`: node 0's undeflected position in base axes (m).
+    base_origin: [f64; 3],
 }
 
 impl FeRotor {
@@ -786,6 +788,7 @@ impl FeRotor {
             nonlinear,
             nonlinear_dofs,
             base,
+            base_origin: config.base_origin,
         };
         rotor.assemble_bearings();
         rotor.connections.check_restrained(
@@ -1214,6 +1217,16 @@ impl Rotor for FeRotor {
                 let l = c.law().coefficients(self.speed);
                 LateralBearingCoefficients::lateral(c.name.clone(), &l.k, &l.c, self.bearing_scale)
             })
+            .collect()
+    }
+
+    /// Each bearing at its node's undeflected position `base_origin + z_node e_z` in base axes
+    /// (the shaft along +z from node 0; docs/fe-rotor.md, Base motion).
+    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
+        let o = self.base_origin;
+        self.bearings
+            .iter()
+            .map(|b| (b.name.clone(), [o[0], o[1], o[2] + self.node_z[b.node]]))
             .collect()
     }
 
