@@ -12,10 +12,7 @@
 //! passes through (a rotor stays a rotor, [`Rotor::at_spin_speed`] keeps the forces); the force
 //! excitations add their own named parameters, `excitations[i].amplitude` and the like.
 
-use crate::model::{
-    unknown_parameter, BearingReaction, LateralBearingCoefficients, LoadList, OutputPoint,
-    Parameter, Rotor, ShaftStation, WhirlPair,
-};
+use crate::model::{unknown_parameter, LoadList, OutputPoint, Parameter, Rotor, WhirlPair};
 use crate::{excitation_field, Error, Excitation, ForceTarget, HarmonicLoad, Model, Result};
 use faer::MatMut;
 
@@ -332,49 +329,13 @@ impl Rotor for Forced {
     fn at_spin_speed(&self, speed: f64) -> Box<dyn Model> {
         self.with_inner(self.inner.at_speed(speed))
     }
+    fn wrapped_rotor(&self) -> Option<&dyn Rotor> {
+        self.inner.rotor()
+    }
     fn whirl_pairs(&self) -> Vec<WhirlPair> {
         self.inner
             .rotor()
             .map(|r| r.whirl_pairs())
-            .unwrap_or_default()
-    }
-    fn spin_angle(&self, t: f64) -> f64 {
-        self.inner
-            .rotor()
-            .map_or(self.inner.speed() * t, |r| r.spin_angle(t))
-    }
-    fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
-        match self.inner.rotor() {
-            Some(r) => r.unbalance_load_into(speed, fc, fs),
-            None => {
-                fc.fill(0.0);
-                fs.fill(0.0);
-                false
-            }
-        }
-    }
-    fn shaft_line(&self) -> Vec<ShaftStation> {
-        self.inner
-            .rotor()
-            .map(|r| r.shaft_line())
-            .unwrap_or_default()
-    }
-    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_positions())
-            .unwrap_or_default()
-    }
-    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_coefficients())
-            .unwrap_or_default()
-    }
-    fn bearing_reactions(&self, q: &[f64]) -> Vec<BearingReaction> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_reactions(q))
             .unwrap_or_default()
     }
     fn with_isotropic_bearings(&self, k: f64) -> Option<Box<dyn Model>> {

@@ -147,10 +147,23 @@ pub trait Rotor {
     fn at_spin_speed(&self, speed: f64) -> Box<dyn Model>;
     /// DOF pairs for forward/backward whirl classification.
     fn whirl_pairs(&self) -> Vec<WhirlPair>;
+    /// The rotor a wrapper stands for: a model built around another one (forcing added,
+    /// reduced, linearised about an equilibrium, speed-varying) that keeps its geometry and
+    /// bearings. Every provided method below but [`Rotor::with_isotropic_bearings`] defaults
+    /// to the wrapped rotor's, so a wrapper implements only what it changes, and a capability
+    /// added here reaches every wrapper at once. A wrapper whose DOFs are not the wrapped
+    /// rotor's (a reduced model) overrides the methods that index DOFs. Default: `None`, a
+    /// rotor of its own.
+    fn wrapped_rotor(&self) -> Option<&dyn Rotor> {
+        None
+    }
     /// The spin angle at time `t` (rad), 0 at t = 0: the keyphasor reference of phases and
-    /// Poincare sections. Default `speed t` (constant speed).
+    /// Poincare sections. Default: the wrapped rotor's, or `speed t` (constant speed).
     fn spin_angle(&self, t: f64) -> f64 {
-        self.spin_speed() * t
+        match self.wrapped_rotor() {
+            Some(r) => r.spin_angle(t),
+            None => self.spin_speed() * t,
+        }
     }
     /// The unbalance load at spin speed `speed` (rad/s), whatever speed the model is built
     /// for: `F(t) = fc cos(|speed| t) + fs sin(|speed| t)` written into `fc` and `fs` (length
@@ -158,38 +171,47 @@ pub trait Rotor {
     /// as speed^2 (an unbalance `m e` at angle `a` gives `m e speed^2 (cos(speed t + a),
     /// sin(speed t + a))` on the x, y DOFs of its plane). `false` (and zeros) when the rotor
     /// has no unbalance. The unbalance-response analysis sweeps speed with it, without
-    /// rebuilding the loads. Default: no unbalance.
+    /// rebuilding the loads. Default: the wrapped rotor's, or no unbalance.
     fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
-        let _ = speed;
+        if let Some(r) = self.wrapped_rotor() {
+            return r.unbalance_load_into(speed, fc, fs);
+        }
         fc.fill(0.0);
         fs.fill(0.0);
         false
     }
     /// The shaft line, for mode shapes and deflected shapes along the rotor: stations in
     /// axial order, each its axial position and the DOFs of its lateral motion (FE nodes).
-    /// Default: none (a rigid rotor reports its output points instead).
+    /// Default: the wrapped rotor's, or none (a rigid rotor reports its output points instead).
     fn shaft_line(&self) -> Vec<ShaftStation> {
-        Vec::new()
+        self.wrapped_rotor()
+            .map(|r| r.shaft_line())
+            .unwrap_or_default()
     }
     /// The bearings' linear stiffness and damping at the model's speed (a nonlinear law's
     /// linear part; about an operating point, the tangent coefficients there), in config
     /// order: the undamped critical speed map's bearing lines (`k_xx`, `k_yy`) and the bearing
-    /// loads of the random analyses. Default: none.
+    /// loads of the random analyses. Default: the wrapped rotor's, or none.
     fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
-        Vec::new()
+        self.wrapped_rotor()
+            .map(|r| r.bearing_coefficients())
+            .unwrap_or_default()
     }
     /// Each bearing's force on the rotor and its tangent stiffness with the rotor at `q` (at
     /// rest, q' = 0), in config order: the static bearing reactions at an equilibrium. Default:
-    /// none.
+    /// the wrapped rotor's, or none.
     fn bearing_reactions(&self, q: &[f64]) -> Vec<BearingReaction> {
-        let _ = q;
-        Vec::new()
+        self.wrapped_rotor()
+            .map(|r| r.bearing_reactions(q))
+            .unwrap_or_default()
     }
     /// Each bearing's name and its position in base axes (m, undeflected), where the base
     /// motion reaches the rotor: the floor response spectra of `response_spectrum`. Default:
-    /// none.
+    /// the wrapped rotor's, or none.
     fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
-        Vec::new()
+        self.wrapped_rotor()
+            .map(|r| r.bearing_positions())
+            .unwrap_or_default()
     }
     /// The same rotor with every bearing replaced by an isotropic, undamped linear spring of
     /// stiffness `k` (N/m) in x and y, nothing else changed (the undamped critical speed map).

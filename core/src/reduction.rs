@@ -41,10 +41,7 @@
 //! to each load direction.
 
 use crate::analysis::harmonic::dot;
-use crate::model::{
-    HarmonicLoad, LateralBearingCoefficients, OutputPoint, Parameter, Rotor, ShaftStation,
-    WhirlPair,
-};
+use crate::model::{HarmonicLoad, OutputPoint, Parameter, Rotor, ShaftStation, WhirlPair};
 use crate::{Error, Excitation, Model, Result};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatMut, MatRef, Side};
@@ -819,6 +816,9 @@ impl Rotor for Reduced {
     fn at_spin_speed(&self, speed: f64) -> Box<dyn Model> {
         self.rewrap(self.inner.at_speed(speed))
     }
+    fn wrapped_rotor(&self) -> Option<&dyn Rotor> {
+        self.inner.rotor()
+    }
     /// The full model's whirl pairs whose two DOFs are both boundary DOFs.
     fn whirl_pairs(&self) -> Vec<WhirlPair> {
         let b = &self.basis.boundary;
@@ -838,11 +838,6 @@ impl Rotor for Reduced {
             })
             .collect()
     }
-    fn spin_angle(&self, t: f64) -> f64 {
-        self.inner
-            .rotor()
-            .map_or(self.inner.speed() * t, |r| r.spin_angle(t))
-    }
     fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
         let Some(r) = self.inner.rotor() else {
             fc.fill(0.0);
@@ -859,18 +854,6 @@ impl Rotor for Reduced {
     }
     fn shaft_line(&self) -> Vec<ShaftStation> {
         Vec::new()
-    }
-    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_positions())
-            .unwrap_or_default()
-    }
-    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_coefficients())
-            .unwrap_or_default()
     }
     /// The full model's reactions at `q = T p`.
     fn bearing_reactions(&self, p: &[f64]) -> Vec<crate::model::BearingReaction> {

@@ -35,7 +35,7 @@
 //! speed). Refused: a model with excitations or with harmonic loads other than its unbalance
 //! (a speed-locked excitation would need its own phase law).
 
-use crate::model::{LateralBearingCoefficients, OutputPoint, Rotor, ShaftStation, WhirlPair};
+use crate::model::{OutputPoint, Rotor, WhirlPair};
 use crate::speed_profile::Schedule;
 use crate::{Error, HarmonicLoad, Model, Result};
 use faer::MatMut;
@@ -232,6 +232,9 @@ impl Rotor for SpeedVarying {
     fn at_spin_speed(&self, speed: f64) -> Box<dyn Model> {
         self.inner.at_speed(speed)
     }
+    fn wrapped_rotor(&self) -> Option<&dyn Rotor> {
+        self.inner.rotor()
+    }
     fn whirl_pairs(&self) -> Vec<WhirlPair> {
         self.inner
             .rotor()
@@ -241,29 +244,6 @@ impl Rotor for SpeedVarying {
     /// `phi(t)`, signed with the spin sense.
     fn spin_angle(&self, t: f64) -> f64 {
         self.sense * self.schedule.angle(t)
-    }
-    fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
-        self.inner
-            .rotor()
-            .is_some_and(|r| r.unbalance_load_into(speed, fc, fs))
-    }
-    fn shaft_line(&self) -> Vec<ShaftStation> {
-        self.inner
-            .rotor()
-            .map(|r| r.shaft_line())
-            .unwrap_or_default()
-    }
-    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_positions())
-            .unwrap_or_default()
-    }
-    fn bearing_coefficients(&self) -> Vec<LateralBearingCoefficients> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_coefficients())
-            .unwrap_or_default()
     }
 }
 

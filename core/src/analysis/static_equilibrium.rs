@@ -29,7 +29,7 @@
 use crate::connection::first_free_dof;
 use crate::model::{
     BearingReaction, HarmonicLoad, LateralBearingCoefficients, OutputPoint, Parameter, Rotor,
-    ShaftStation, WhirlPair,
+    WhirlPair,
 };
 use crate::solver::lu::{lu_factor_in_place, lu_solve_in_place};
 use crate::{Error, Excitation, Model, Result};
@@ -591,37 +591,13 @@ impl Rotor for Linearised {
             }
         }
     }
+    fn wrapped_rotor(&self) -> Option<&dyn Rotor> {
+        self.inner.rotor()
+    }
     fn whirl_pairs(&self) -> Vec<WhirlPair> {
         self.inner
             .rotor()
             .map(|r| r.whirl_pairs())
-            .unwrap_or_default()
-    }
-    fn spin_angle(&self, t: f64) -> f64 {
-        self.inner
-            .rotor()
-            .map_or(self.inner.speed() * t, |r| r.spin_angle(t))
-    }
-    fn unbalance_load_into(&self, speed: f64, fc: &mut [f64], fs: &mut [f64]) -> bool {
-        match self.inner.rotor() {
-            Some(r) => r.unbalance_load_into(speed, fc, fs),
-            None => {
-                fc.fill(0.0);
-                fs.fill(0.0);
-                false
-            }
-        }
-    }
-    fn shaft_line(&self) -> Vec<ShaftStation> {
-        self.inner
-            .rotor()
-            .map(|r| r.shaft_line())
-            .unwrap_or_default()
-    }
-    fn bearing_positions(&self) -> Vec<(String, [f64; 3])> {
-        self.inner
-            .rotor()
-            .map(|r| r.bearing_positions())
             .unwrap_or_default()
     }
     /// Each bearing's tangent stiffness and damping at the equilibrium (the K and C of this
