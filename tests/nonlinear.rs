@@ -287,6 +287,70 @@ fn harmonic_balance_single_point_and_continuation() {
     assert!(a["turning_points"].is_array() && a["stable_points"].is_number());
 }
 
+/// `amax_<point>_m` includes the static offset, `amax_vibration_<point>_m` does not: the linear
+/// rotor of `hb_linear.toml` (isotropic bearings, a circular unbalance orbit) under gravity keeps
+/// its vibration amplitude (superposition, to 1e-9), and its `amax` is the sag plus that
+/// amplitude (the orbit is a circle about the sagged centre, to 1e-9); without gravity the two
+/// are equal.
+#[test]
+fn harmonic_balance_amax_with_and_without_the_static_offset() {
+    let run = |text: &str| {
+        let (dir, out) = run_config("run", text);
+        ok(&out);
+        let path = dir.path().join("out/hb_linear.csv");
+        let h = header(&path);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let row: Vec<f64> = text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let get = |c: &str| {
+            row[h
+                .iter()
+                .position(|x| x == c)
+                .unwrap_or_else(|| panic!("{c} in {h:?}"))]
+        };
+        let s = summary(dir.path());
+        let a = &s["analyses"]["hb_linear"];
+        // The CSV holds 13 significant digits, summary.json all of them.
+        for (key, col) in [
+            ("amax", "amax_disk_m"),
+            ("amax_vibration", "amax_vibration_disk_m"),
+        ] {
+            let v = a[key]["disk"].as_f64().expect(key);
+            assert!(
+                (v - get(col)).abs() <= 1e-11 * v,
+                "{key}: {v} vs {}",
+                get(col)
+            );
+        }
+        (
+            get("amax_disk_m"),
+            get("amax_vibration_disk_m"),
+            get("amp_x_h0_m").hypot(get("amp_y_h0_m")),
+        )
+    };
+    let base = example_text("hb_linear.toml");
+    let (a0, v0, c0) = run(&base);
+    assert!(c0 <= 1e-12 * v0, "no static part: {c0}");
+    assert!((a0 - v0).abs() <= 1e-12 * v0, "{a0} vs {v0}");
+    let (a, v, sag) = run(&edit(
+        &base,
+        "damping_ratio = 0.001",
+        "damping_ratio = 0.001\ngravity = [0.0, -9.81, 0.0]",
+    ));
+    // The sag (m g / k_total, 2.8e-4 m) is larger than the orbit (v0), so the check sees it.
+    assert!(sag > v0, "sag {sag} vs orbit {v0}");
+    assert!((v - v0).abs() <= 1e-9 * v0, "vibration {v} vs {v0}");
+    assert!(
+        (a - (sag + v0)).abs() <= 1e-9 * a,
+        "amax {a} vs {sag} + {v0}"
+    );
+}
+
 /// `speeds_rpm`: points at each speed become one curve over the speeds; a continuation at each
 /// speed gets a leading `speed_rpm` column and a summary entry per speed.
 #[test]

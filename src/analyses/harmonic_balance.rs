@@ -9,7 +9,10 @@
 //!
 //! Outputs: `<name>.csv` (one row per point: the parameter (`speed_rpm`, `frequency_hz`, or
 //! the named parameter with its unit, `excitations_0_amplitude_N`), `max_abs_<dof>_<unit>`
-//! (max over the period of |q|: `max_abs_x_m`, `max_abs_theta_x_rad`), `amax_<point>_m`, the
+//! (max over the period of |q|: `max_abs_x_m`, `max_abs_theta_x_rad`), `amax_<point>_m` (max
+//! over the period of the point's distance from the bearing centre line, static offset
+//! included), `amax_vibration_<point>_m` (the same about the orbit's centre, the static part
+//! removed), the
 //! harmonic amplitudes `amp_<dof>_h<k>_<unit>` of every DOF (k = 0 is the static part, a
 //! gravity sag), `stable`, `leading_multiplier`, `leading_exponent_1_s`,
 //! `leading_exponent_imag_rad_per_s` (|Im s| of the leading Floquet exponent)),
@@ -43,7 +46,8 @@ use whirl_solvers::harmonic_balance::{
 /// Periodic steady state by harmonic balance (AFT, Newton with exact Jacobians), at the model's own
 /// parameters or continued (pseudo-arc-length) in the rotor speed, an excitation frequency or any
 /// named parameter of the model, with Hill stability. Writes <name>.csv (parameter,
-/// max_abs_<dof>_<unit> (max over the period of |q|), amax_<point>_m, harmonic amplitudes
+/// max_abs_<dof>_<unit> (max over the period of |q|), amax_<point>_m (static offset included),
+/// amax_vibration_<point>_m (about the orbit's centre), harmonic amplitudes
 /// amp_<dof>_h<k>_<unit> of every DOF, stable, leading_multiplier, leading_exponent_1_s,
 /// leading_exponent_imag_rad_per_s), <name>_harmonics.csv (raw coefficients <dof>_a<k>_<unit>
 /// ...) and the response curve (unstable parts dashed and shaded, bifurcations labelled by
@@ -62,7 +66,7 @@ named_params_serde!(HarmonicBalance, HarmonicBalanceParams);
 
 /// The file's column names of the library's tables (`HbSolution::csv`, `harmonics_csv`):
 /// `amp_<dof>` (max over the period of |q|) becomes `max_abs_<dof>_<unit>`, `amax_<point>`
-/// `amax_<point>_m`, `<dof>_h<k>` (the amplitude of harmonic k) `amp_<dof>_h<k>_<unit>`, the
+/// `amax_<point>_m` (and `amax_vibration_<point>` `amax_vibration_<point>_m`), `<dof>_h<k>` (the amplitude of harmonic k) `amp_<dof>_h<k>_<unit>`, the
 /// raw coefficients `<dof>_c0`, `<dof>_a<k>`, `<dof>_b<k>` get their unit suffix, and the
 /// leading exponent's imaginary part is appended (`leading_exponent_imag_rad_per_s`, empty when
 /// stability was not computed).
@@ -84,6 +88,10 @@ fn file_csv(
     }
     for p in &sol.orbit_points {
         map.insert(format!("amax_{p}"), format!("amax_{p}_m"));
+        map.insert(
+            format!("amax_vibration_{p}"),
+            format!("amax_vibration_{p}_m"),
+        );
     }
     let main = t.header.iter().any(|h| h == "leading_exponent_1_s");
     for h in t.header.iter_mut().skip(1) {
@@ -371,25 +379,48 @@ impl HarmonicBalance {
         s.insert("complete".into(), json!(sol.complete));
         if param.is_none() {
             if let Some(p) = sol.points.first() {
-                let mut a = serde_json::Map::new();
-                for (n, v) in sol.orbit_points.iter().zip(&p.orbit_amplitude) {
-                    a.insert(n.clone(), json!(v));
-                }
-                s.insert("amax".into(), serde_json::Value::Object(a));
+                let named = |v: &[f64]| {
+                    serde_json::Value::Object(
+                        sol.orbit_points
+                            .iter()
+                            .zip(v)
+                            .map(|(n, v)| (n.clone(), json!(v)))
+                            .collect(),
+                    )
+                };
+                s.insert("amax".into(), named(&p.orbit_amplitude));
+                s.insert("amax_vibration".into(), named(&p.orbit_vibration_amplitude));
                 s.insert("stable".into(), json!(p.stable));
                 s.insert("leading_multiplier".into(), json!(p.leading_multiplier));
                 s.insert("leading_exponent_1_s".into(), json!(p.leading_exponent));
                 s.insert("newton_iterations".into(), json!(p.newton_iterations));
-                out.report.push(format!(
-                    "H = {}, N = {}; A_max: {}; {}",
-                    sol.harmonics,
-                    sol.samples,
+                let list = |v: &[f64]| {
                     sol.orbit_points
                         .iter()
-                        .zip(&p.orbit_amplitude)
+                        .zip(v)
                         .map(|(n, v)| format!("{n} {v:.4e} m"))
                         .collect::<Vec<_>>()
-                        .join(", "),
+                        .join(", ")
+                };
+                // The vibration about the orbit's centre, when a static offset makes it differ.
+                let offset = p
+                    .orbit_amplitude
+                    .iter()
+                    .zip(&p.orbit_vibration_amplitude)
+                    .any(|(a, v)| (a - v).abs() > 1e-9 * a.abs());
+                out.report.push(format!(
+                    "H = {}, N = {}; A_max: {}{}; {}",
+                    sol.harmonics,
+                    sol.samples,
+                    list(&p.orbit_amplitude),
+                    if offset {
+                        format!(
+                            " (static offset included; about the orbit's centre: {})",
+                            list(&p.orbit_vibration_amplitude)
+                        )
+                    } else {
+                        String::new()
+                    },
                     match p.stable {
                         Some(true) => "stable".to_string(),
                         Some(false) => match (p.leading_multiplier, p.leading_exponent) {
@@ -440,7 +471,7 @@ fn turning_values(sol: &HbSolution) -> Vec<f64> {
 
 /// The `turning_points` summary entries: per refined fold the computed point just past it
 /// (`index`, a row of `<name>.csv`), the parameter (its CSV column's name), `refined`,
-/// `amax` per orbit point (m) and `amp` per DOF (m or rad) there.
+/// `amax` and `amax_vibration` per orbit point (m) and `amp` per DOF (m or rad) there.
 fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
     let p = sol
         .parameter
@@ -468,6 +499,10 @@ fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
             e.insert(
                 "amax".into(),
                 named(&sol.orbit_points, &f.point.orbit_amplitude),
+            );
+            e.insert(
+                "amax_vibration".into(),
+                named(&sol.orbit_points, &f.point.orbit_vibration_amplitude),
             );
             e.insert("amp".into(), named(&sol.dof_names, &f.point.dof_amplitude));
             serde_json::Value::Object(e)
@@ -1012,6 +1047,7 @@ mod tests {
             coefficients: vec![0.0],
             dof_amplitude: vec![0.0],
             orbit_amplitude: vec![],
+            orbit_vibration_amplitude: vec![],
             harmonic_amplitude: vec![vec![0.0]],
             stable: Some(stable),
             leading_multiplier: Some(if stable { 0.5 } else { 1.5 }),

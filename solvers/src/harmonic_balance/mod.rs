@@ -523,8 +523,12 @@ pub struct HbPoint {
     pub coefficients: Vec<f64>,
     /// max over the period of |q_i(t)| per DOF.
     pub dof_amplitude: Vec<f64>,
-    /// max over the period of sqrt(x^2 + y^2) per orbit point (disk, bearings).
+    /// max over the period of sqrt(x^2 + y^2) per orbit point (disk, bearings): static offset
+    /// (a gravity sag) included, what a clearance is checked against.
     pub orbit_amplitude: Vec<f64>,
+    /// The same with the static part `c_0` removed: the vibration amplitude about the orbit's
+    /// centre (as `harmonic_response`'s `amax_vibration_m`).
+    pub orbit_vibration_amplitude: Vec<f64>,
     /// `harmonic_amplitude[i][k] = sqrt(a_k^2 + b_k^2)` of DOF i (k = 0: |c_0|).
     pub harmonic_amplitude: Vec<Vec<f64>>,
     /// Hill's method; `None` when stability was not asked for.
@@ -632,6 +636,11 @@ impl HbSolution {
         let mut header = vec![col.to_string()];
         header.extend(self.dof_names.iter().map(|d| format!("amp_{d}")));
         header.extend(self.orbit_points.iter().map(|d| format!("amax_{d}")));
+        header.extend(
+            self.orbit_points
+                .iter()
+                .map(|d| format!("amax_vibration_{d}")),
+        );
         for d in &self.dof_names {
             header.extend((0..=self.harmonics).map(|k| format!("{d}_h{k}")));
         }
@@ -645,6 +654,7 @@ impl HbSolution {
                 let mut r = vec![num(p.to_user(pt.parameter))];
                 r.extend(pt.dof_amplitude.iter().map(|v| num(*v)));
                 r.extend(pt.orbit_amplitude.iter().map(|v| num(*v)));
+                r.extend(pt.orbit_vibration_amplitude.iter().map(|v| num(*v)));
                 for h in &pt.harmonic_amplitude {
                     r.extend(h.iter().map(|v| num(*v)));
                 }
@@ -850,7 +860,8 @@ fn make_point(
             max_magnitude(ns, &[&buf[..nb]], table)
         })
         .collect();
-    let orbit_amplitude = orbit
+    // Per orbit point: with the static part, then without it (c_0 of x and y set to 0).
+    let (orbit_amplitude, orbit_vibration_amplitude) = orbit
         .iter()
         .map(|p| {
             let (cx, cy) = buf.split_at_mut(nb);
@@ -858,9 +869,12 @@ fn make_point(
                 cx[b] = dot(&p.x_row, b);
                 cy[b] = dot(&p.y_row, b);
             }
-            max_magnitude(ns, &[cx, cy], table)
+            let total = max_magnitude(ns, &[cx, cy], table);
+            cx[0] = 0.0;
+            cy[0] = 0.0;
+            (total, max_magnitude(ns, &[cx, cy], table))
         })
-        .collect();
+        .unzip();
     let harmonic_amplitude = (0..n)
         .map(|i| {
             (0..=h)
@@ -880,6 +894,7 @@ fn make_point(
         coefficients: x,
         dof_amplitude,
         orbit_amplitude,
+        orbit_vibration_amplitude,
         harmonic_amplitude,
         stable: None,
         leading_multiplier: None,
