@@ -351,6 +351,60 @@ fn harmonic_balance_amax_with_and_without_the_static_offset() {
     );
 }
 
+/// The turning points of `hb_fold.toml` (cubic bearings, a base-excited fold) carry `amax` and
+/// `amax_vibration` per orbit point and `max_abs` per DOF keyed with units as the CSV's
+/// `max_abs_<dof>_<unit>` columns; the fold's value lies between its neighbours' computed rows.
+#[test]
+fn harmonic_balance_turning_points_name_their_units() {
+    let (dir, out) = run_config("run", &example_text("hb_fold.toml"));
+    ok(&out);
+    let path = dir.path().join("out/hb_fold.csv");
+    let h = header(&path);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let columns: Vec<&str> = h
+        .iter()
+        .filter_map(|c| c.strip_prefix("max_abs_"))
+        .collect();
+    assert!(
+        columns.contains(&"x_m") && columns.contains(&"theta_x_rad"),
+        "{h:?}"
+    );
+    let s = summary(dir.path());
+    let turning = s["analyses"]["hb_fold"]["turning_points"]
+        .as_array()
+        .expect("turning_points");
+    assert!(!turning.is_empty(), "hb_fold has folds");
+    for t in turning {
+        let m = t["max_abs"].as_object().expect("max_abs");
+        let mut keys: Vec<&str> = m.keys().map(String::as_str).collect();
+        keys.sort_unstable();
+        let mut want = columns.clone();
+        want.sort_unstable();
+        assert_eq!(keys, want, "{t}");
+        assert!(
+            t["amax"]["disk"].is_number() && t["amax_vibration"]["disk"].is_number(),
+            "{t}"
+        );
+        // z is the excited DOF: its value at the fold lies within the two computed points
+        // around it (rows index - 1 and index), up to the refinement's overshoot of a fold.
+        let i = t["index"].as_u64().unwrap() as usize;
+        let c = h.iter().position(|x| x == "max_abs_z_m").unwrap();
+        let (a, b) = (rows[i - 1][c], rows[i][c]);
+        let z = m["z_m"].as_f64().unwrap();
+        let (lo, hi) = (a.min(b), a.max(b));
+        assert!(z > 0.9 * lo && z < 1.1 * hi, "fold z {z} vs rows {a}, {b}");
+    }
+}
+
 /// `speeds_rpm`: points at each speed become one curve over the speeds; a continuation at each
 /// speed gets a leading `speed_rpm` column and a summary entry per speed.
 #[test]

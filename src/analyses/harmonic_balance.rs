@@ -471,7 +471,8 @@ fn turning_values(sol: &HbSolution) -> Vec<f64> {
 
 /// The `turning_points` summary entries: per refined fold the computed point just past it
 /// (`index`, a row of `<name>.csv`), the parameter (its CSV column's name), `refined`,
-/// `amax` and `amax_vibration` per orbit point (m) and `amp` per DOF (m or rad) there.
+/// `amax` and `amax_vibration` per orbit point (m) and `max_abs` per DOF there, keyed
+/// `<dof>_<unit>` (`x_m`, `theta_x_rad`) as the CSV's `max_abs_<dof>_<unit>`.
 fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
     let p = sol
         .parameter
@@ -504,7 +505,13 @@ fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
                 "amax_vibration".into(),
                 named(&sol.orbit_points, &f.point.orbit_vibration_amplitude),
             );
-            e.insert("amp".into(), named(&sol.dof_names, &f.point.dof_amplitude));
+            // Keyed as the CSV's `max_abs_<dof>_<unit>` columns: each DOF with its unit.
+            let with_units: Vec<String> = sol
+                .dof_names
+                .iter()
+                .map(|d| format!("{d}_{}", crate::columns::dof_unit(d)))
+                .collect();
+            e.insert("max_abs".into(), named(&with_units, &f.point.dof_amplitude));
             serde_json::Value::Object(e)
         })
         .collect()
