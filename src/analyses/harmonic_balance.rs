@@ -379,17 +379,12 @@ impl HarmonicBalance {
         s.insert("complete".into(), json!(sol.complete));
         if param.is_none() {
             if let Some(p) = sol.points.first() {
-                let named = |v: &[f64]| {
-                    serde_json::Value::Object(
-                        sol.orbit_points
-                            .iter()
-                            .zip(v)
-                            .map(|(n, v)| (n.clone(), json!(v)))
-                            .collect(),
-                    )
-                };
-                s.insert("amax".into(), named(&p.orbit_amplitude));
-                s.insert("amax_vibration".into(), named(&p.orbit_vibration_amplitude));
+                let points = &sol.orbit_points;
+                s.insert("amax".into(), by_name(points, &p.orbit_amplitude));
+                s.insert(
+                    "amax_vibration".into(),
+                    by_name(points, &p.orbit_vibration_amplitude),
+                );
                 s.insert("stable".into(), json!(p.stable));
                 s.insert("leading_multiplier".into(), json!(p.leading_multiplier));
                 s.insert("leading_exponent_1_s".into(), json!(p.leading_exponent));
@@ -469,6 +464,17 @@ fn turning_values(sol: &HbSolution) -> Vec<f64> {
         .collect()
 }
 
+/// `{name: value}` for the summary, in the order of `names`.
+fn by_name(names: &[String], values: &[f64]) -> serde_json::Value {
+    serde_json::Value::Object(
+        names
+            .iter()
+            .zip(values)
+            .map(|(n, v)| (n.clone(), json!(v)))
+            .collect(),
+    )
+}
+
 /// The `turning_points` summary entries: per refined fold the computed point just past it
 /// (`index`, a row of `<name>.csv`), the parameter (its CSV column's name), `refined`,
 /// `amax` and `amax_vibration` per orbit point (m) and `max_abs` per DOF there, keyed
@@ -488,22 +494,13 @@ fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
                 json!(p.to_user(f.point.parameter)),
             );
             e.insert("refined".into(), json!(f.refined));
-            let named = |names: &[String], v: &[f64]| {
-                serde_json::Value::Object(
-                    names
-                        .iter()
-                        .zip(v)
-                        .map(|(n, v)| (n.clone(), json!(v)))
-                        .collect(),
-                )
-            };
             e.insert(
                 "amax".into(),
-                named(&sol.orbit_points, &f.point.orbit_amplitude),
+                by_name(&sol.orbit_points, &f.point.orbit_amplitude),
             );
             e.insert(
                 "amax_vibration".into(),
-                named(&sol.orbit_points, &f.point.orbit_vibration_amplitude),
+                by_name(&sol.orbit_points, &f.point.orbit_vibration_amplitude),
             );
             // Keyed as the CSV's `max_abs_<dof>_<unit>` columns: each DOF with its unit.
             let with_units: Vec<String> = sol
@@ -511,7 +508,10 @@ fn turning_summary(sol: &HbSolution) -> Vec<serde_json::Value> {
                 .iter()
                 .map(|d| format!("{d}_{}", crate::columns::dof_unit(d)))
                 .collect();
-            e.insert("max_abs".into(), named(&with_units, &f.point.dof_amplitude));
+            e.insert(
+                "max_abs".into(),
+                by_name(&with_units, &f.point.dof_amplitude),
+            );
             serde_json::Value::Object(e)
         })
         .collect()
